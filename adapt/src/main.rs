@@ -1,0 +1,121 @@
+//! gaitmap-adapt: the operator's and researcher's client. Today it prints gaits; evaluation and
+//! M-BOA adaptation sessions join it as subcommands.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use gaitmap_common::controller::GaitController;
+use gaitmap_common::gaits::ReferenceGait;
+use gaitmap_common::genome::Genome;
+use gaitmap_common::robot::RobotModel;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "gaitmap-adapt",
+    version,
+    about = "Gaits, evaluations and damage adaptation for the gaitmap hexapod"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print a gait's controller table as CSV: per leg and sample, the foot point and joint targets.
+    #[command(
+        after_help = "Examples:\n  gaitmap-adapt gait tripod\n  gaitmap-adapt gait --genome 0.7,0.6,0.5,...   (32 genes)\n  gaitmap-adapt gait --genome-file elite.json --output elite.csv\n\nAn infeasible genome prints the leg, sample and cause, and exits with status 2."
+    )]
+    Gait(GaitArgs),
+}
+
+/// Which gait to use: a named reference gait or a genome.
+#[derive(Args)]
+struct GaitChoice {
+    /// A named gait: tripod, wave or quadruped.
+    #[arg(conflicts_with_all = ["genome", "genome_file"], required_unless_present_any = ["genome", "genome_file"])]
+    name: Option<ReferenceGait>,
+    /// A genome: 32 genes in [0, 1], comma-separated or as a JSON array.
+    #[arg(long, allow_hyphen_values = true)]
+    genome: Option<String>,
+    /// A file holding a genome in either format.
+    #[arg(long, conflicts_with = "genome")]
+    genome_file: Option<PathBuf>,
+}
+
+impl GaitChoice {
+    fn genome(&self) -> Result<Genome> {
+        if let Some(gait) = self.name {
+            return Ok(gait.genome());
+        }
+        let text = match (&self.genome, &self.genome_file) {
+            (Some(text), _) => text.clone(),
+            (None, Some(path)) => std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read the genome file {}", path.display()))?,
+            (None, None) => bail!("give a gait name, --genome or --genome-file"),
+        };
+        Genome::parse(&text).context("the genome is invalid")
+    }
+}
+
+#[derive(Args)]
+struct GaitArgs {
+    #[command(flatten)]
+    gait: GaitChoice,
+    /// Write the CSV here instead of standard output.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+/// A failure that is not the user's input being malformed: the genome is valid but cannot walk.
+#[derive(Debug, thiserror::Error)]
+#[error("infeasible gait: {0}")]
+struct InfeasibleGait(gaitmap_common::controller::Infeasible);
+
+fn gait(args: &GaitArgs) -> Result<()> {
+    let model = RobotModel::embedded()?;
+    let table = GaitController::new(&model)
+        .build(&args.gait.genome()?)
+        .map_err(InfeasibleGait)?;
+    match &args.output {
+        Some(path) => {
+            let mut file = gaitmap_common::files::AtomicFile::create(path)?;
+            table.write_csv(BufWriter::new(&mut file))?;
+            file.commit()?;
+        }
+        None => {
+            let stdout = std::io::stdout().lock();
+            let mut out = BufWriter::new(stdout);
+            table.write_csv(&mut out)?;
+            out.flush()?;
+        }
+    }
+    Ok(())
+}
+
+/// A reader that stopped early (`| head`) is not an error.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.downcast_ref::<std::io::Error>()
+        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Gait(args) => gait(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if err.is::<InfeasibleGait>() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
