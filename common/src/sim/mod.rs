@@ -1,0 +1,243 @@
+//! One evaluation of a genome in Rapier: build the gait tables, spawn the robot, step the
+//! physics at 240 Hz while the servos follow the tables, and turn what happened into a
+//! performance (world x of the base) and a behaviour descriptor (each foot's ground-contact share).
+//!
+//! Two modes: map building (an intact robot; any robot-robot contact or body-ground contact ends
+//! the run with zero performance) and damaged (failed legs locked out of the way, no early end).
+
+mod world;
+
+pub use world::Part;
+use world::World;
+
+use crate::controller::{GaitController, GaitTable, Infeasible, SAMPLES_PER_CYCLE};
+use crate::genome::Genome;
+use crate::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
+use std::fmt;
+
+/// Joint angles a failed leg is locked at: coxa 0, femur +pi/2, tibia -150 deg.
+pub const LOCKED_LEG_ANGLES: [f64; JOINTS_PER_LEG] = [0.0, std::f64::consts::FRAC_PI_2, -2.6179938779914944];
+
+/// Physics and servo settings of an evaluation. The defaults are the paper's robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimSettings {
+    /// Evaluation length, s (the paper: 5).
+    pub duration: f64,
+    /// Physics and controller step, s.
+    pub dt: f64,
+    /// Servo gain: desired velocity = gain * (target - position), 1/s.
+    pub servo_gain: f64,
+    /// Damping of Rapier's velocity motor (large: the servo tracks its desired velocity stiffly).
+    pub servo_damping: f32,
+    /// Contact points within this distance count as contact (feet, collisions), m.
+    pub contact_distance: f32,
+    /// Friction on the ground and the tibias (combined by multiplication).
+    pub foot_friction: f32,
+    /// Friction on every other link.
+    pub link_friction: f32,
+    /// Velocity damping on every degree of freedom.
+    pub dof_damping: f32,
+    /// Rapier substeps per step.
+    pub solver_iterations: usize,
+    /// Rapier's inner PGS iterations per substep.
+    pub pgs_iterations: usize,
+    /// Rapier's length unit (scales its allowed penetration and prediction distance), m.
+    pub length_unit: f32,
+    /// Contact prediction distance, m (at least `contact_distance`, or near contacts go unseen).
+    pub prediction_distance: f32,
+}
+
+impl Default for SimSettings {
+    fn default() -> SimSettings {
+        SimSettings {
+            duration: 5.0,
+            dt: 1.0 / SAMPLES_PER_CYCLE as f64,
+            servo_gain: 24.0,
+            servo_damping: 1.0e4,
+            contact_distance: 0.0025,
+            foot_friction: 0.7,
+            link_friction: 0.5,
+            dof_damping: 0.04,
+            solver_iterations: 1,
+            pgs_iterations: 4,
+            length_unit: 0.1,
+            prediction_distance: 0.004,
+        }
+    }
+}
+
+impl SimSettings {
+    /// Number of physics steps in one evaluation.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+}
+
+/// Which robot is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Intact robot; self-collision or body-ground contact ends the run.
+    MapBuilding,
+    /// Legs marked `true` (index 0 = leg 1) are locked out of the way; the run never ends early.
+    Damaged { failed: [bool; LEG_COUNT] },
+}
+
+/// Why an evaluation ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Termination {
+    /// Ran the full duration.
+    Completed,
+    /// Never simulated: the controller cannot run the genome.
+    Infeasible(Infeasible),
+    /// Two robot parts touched (map building).
+    RobotCollision { step: usize, first: Part, second: Part },
+    /// A link other than a tibia touched the ground (map building).
+    BodyGround { step: usize, part: Part },
+    /// The physics produced a non-finite state.
+    NonFinite { step: usize },
+}
+
+impl Termination {
+    /// Whether the result is a real measurement (only completed runs are).
+    pub fn is_valid(&self) -> bool {
+        matches!(self, Termination::Completed)
+    }
+}
+
+impl fmt::Display for Termination {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Termination::Completed => write!(f, "completed"),
+            Termination::Infeasible(why) => write!(f, "infeasible: {why}"),
+            Termination::RobotCollision { step, first, second } => {
+                write!(f, "leg collision at step {step}: {} touched {}", first.describe(), second.describe())
+            }
+            Termination::BodyGround { step, part } => {
+                write!(f, "body-ground contact at step {step}: {} touched the ground", part.describe())
+            }
+            Termination::NonFinite { step } => write!(f, "non-finite physics state at step {step}"),
+        }
+    }
+}
+
+/// The outcome of one evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// World x of the base after the run, m per `duration` (0 unless completed).
+    pub performance: f64,
+    /// Share of steps each foot touched the ground (zeros unless completed).
+    pub descriptor: [f64; LEG_COUNT],
+    pub termination: Termination,
+}
+
+/// Everything observed at one physics step, for traces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepRecord {
+    pub step: usize,
+    pub time: f64,
+    /// Base position (x, y, z), m.
+    pub position: [f64; 3],
+    /// Base orientation as roll, pitch, yaw, rad.
+    pub orientation: [f64; 3],
+    pub joints: [[f64; JOINTS_PER_LEG]; LEG_COUNT],
+    pub targets: [[f64; JOINTS_PER_LEG]; LEG_COUNT],
+    pub feet: [bool; LEG_COUNT],
+}
+
+/// Evaluates genomes: holds the robot and the controller, builds a fresh world per evaluation.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    model: RobotModel,
+    controller: GaitController,
+    pub settings: SimSettings,
+}
+
+impl Simulator {
+    /// A simulator of the embedded robot.
+    pub fn new(settings: SimSettings) -> Result<Simulator, ModelError> {
+        let model = RobotModel::embedded()?;
+        let controller = GaitController::new(&model);
+        Ok(Simulator { model, controller, settings })
+    }
+
+    /// Evaluates `genome`; infeasible genomes are reported without simulating.
+    pub fn evaluate(&self, genome: &Genome, mode: Mode) -> Evaluation {
+        self.evaluate_traced(genome, mode, |_| {})
+    }
+
+    /// As [`Simulator::evaluate`], calling `trace` after every physics step.
+    pub fn evaluate_traced(&self, genome: &Genome, mode: Mode, mut trace: impl FnMut(&StepRecord)) -> Evaluation {
+        let table = match self.controller.build(genome) {
+            Ok(table) => table,
+            Err(why) => return failed(Termination::Infeasible(why)),
+        };
+        let failed_legs = match mode {
+            Mode::MapBuilding => [false; LEG_COUNT],
+            Mode::Damaged { failed } => failed,
+        };
+        let targets_at = |sample: usize| -> [[f64; JOINTS_PER_LEG]; LEG_COUNT] {
+            std::array::from_fn(|leg| if failed_legs[leg] { LOCKED_LEG_ANGLES } else { table.legs[leg].targets[sample] })
+        };
+        let height = genome.decode().h;
+        let mut world = World::new(&self.model, &self.settings, height, &targets_at(0), &failed_legs);
+        let steps = self.settings.steps();
+        let mut contact_steps = [0usize; LEG_COUNT];
+        let record_trace = self.wants_trace(&table);
+        for step in 0..steps {
+            let targets = targets_at(step % SAMPLES_PER_CYCLE);
+            world.command(&targets, self.settings.servo_gain);
+            world.physics.step();
+
+            let mut feet = [false; LEG_COUNT];
+            for (a, b) in world.contacts(self.settings.contact_distance) {
+                let (other, ground) = match (a, b) {
+                    (Part::Ground, p) | (p, Part::Ground) => (p, true),
+                    _ => (a, false),
+                };
+                match (other, ground) {
+                    (Part::Leg { leg, link: JointKind::Tibia }, true) => feet[leg - 1] = true,
+                    (part, true) if mode == Mode::MapBuilding => {
+                        return failed(Termination::BodyGround { step, part });
+                    }
+                    (_, false) if mode == Mode::MapBuilding => {
+                        return failed(Termination::RobotCollision { step, first: a, second: b });
+                    }
+                    _ => {}
+                }
+            }
+            let base = world.physics.bodies[world.base].position();
+            if !base.translation.is_finite() || !base.rotation.is_finite() {
+                return failed(Termination::NonFinite { step });
+            }
+            for (count, &on) in contact_steps.iter_mut().zip(&feet) {
+                *count += on as usize;
+            }
+            if record_trace {
+                let (roll, pitch, yaw) = base.rotation.to_euler(rapier3d::glamx::EulerRot::XYZ);
+                trace(&StepRecord {
+                    step,
+                    time: (step + 1) as f64 * self.settings.dt,
+                    position: base.translation.to_array().map(f64::from),
+                    orientation: [roll, pitch, yaw].map(f64::from),
+                    joints: world.joint_angles(),
+                    targets,
+                    feet,
+                });
+            }
+        }
+        let x = world.physics.bodies[world.base].position().translation.x as f64;
+        Evaluation {
+            performance: x,
+            descriptor: contact_steps.map(|c| c as f64 / steps as f64),
+            termination: Termination::Completed,
+        }
+    }
+
+    fn wants_trace(&self, _table: &GaitTable) -> bool {
+        true
+    }
+}
+
+fn failed(termination: Termination) -> Evaluation {
+    Evaluation { performance: 0.0, descriptor: [0.0; LEG_COUNT], termination }
+}

@@ -1,0 +1,256 @@
+//! Builds one physics world: the URDF robot as a Rapier multibody (z up, 240 Hz), the ground
+//! plane, friction and damping, the contact filtering of the spec, and the velocity servos.
+//! A world is built per evaluation and owns nothing that outlives it.
+
+use super::SimSettings;
+use crate::robot::{JointKind, JointLimits, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
+use rapier3d::prelude::*;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use std::path::Path;
+
+/// What a collider belongs to, for contact classification.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    Ground,
+    Base,
+    /// A leg link: leg number 1..=6 and which link.
+    Leg { leg: usize, link: JointKind },
+}
+
+impl Part {
+    /// A readable name, e.g. "tibia of leg 3".
+    pub fn describe(self) -> String {
+        match self {
+            Part::Ground => "the ground".into(),
+            Part::Base => "the body".into(),
+            Part::Leg { leg, link } => format!("the {link} of leg {leg}"),
+        }
+    }
+}
+
+const GROUP_BASE: Group = Group::GROUP_1;
+const GROUP_FEMUR: Group = Group::GROUP_2;
+const GROUP_GROUND: Group = Group::GROUP_3;
+
+/// The group bit that marks every link of leg `leg` (1..=6).
+fn leg_group(leg: usize) -> Group {
+    Group::from_bits_truncate(1 << (3 + leg))
+}
+
+/// Collision groups realising spec 1.5: base-femur pairs never collide, and the links of a
+/// locked (failed) leg ignore each other. Parent-child pairs are excluded by the joints.
+fn groups(part: Part, failed: &[bool; LEG_COUNT]) -> InteractionGroups {
+    let (membership, filter) = match part {
+        Part::Ground => (GROUP_GROUND, Group::ALL),
+        Part::Base => (GROUP_BASE, Group::ALL - GROUP_FEMUR),
+        Part::Leg { leg, link } => {
+            let mut membership = leg_group(leg);
+            let mut filter = Group::ALL;
+            if link == JointKind::Femur {
+                membership |= GROUP_FEMUR;
+                filter -= GROUP_BASE;
+            }
+            if failed[leg - 1] {
+                filter -= leg_group(leg);
+            }
+            (membership, filter)
+        }
+    };
+    InteractionGroups::new(membership, filter, InteractionTestMode::And)
+}
+
+/// One servo-driven joint of the multibody.
+#[derive(Clone, Copy, Debug)]
+pub struct Servo {
+    /// Link index inside the multibody.
+    pub link: usize,
+    pub limits: JointLimits,
+}
+
+/// A ready-to-step world with the handles the evaluation needs.
+pub struct World {
+    pub physics: PhysicsWorld,
+    pub base: RigidBodyHandle,
+    pub multibody: MultibodyJointHandle,
+    /// Servos by leg (0-based) and joint.
+    pub servos: [[Servo; JOINTS_PER_LEG]; LEG_COUNT],
+    /// Part of every collider, indexed by the collider handle's index.
+    parts: Vec<Option<Part>>,
+}
+
+impl World {
+    /// Spawns the robot: base at height `height`, yaw +pi/6, joints at `initial` angles.
+    pub fn new(
+        model: &RobotModel,
+        settings: &SimSettings,
+        height: f64,
+        initial: &[[f64; JOINTS_PER_LEG]; LEG_COUNT],
+        failed: &[bool; LEG_COUNT],
+    ) -> World {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        let p = &mut physics.integration_parameters;
+        p.dt = settings.dt as Real;
+        p.length_unit = settings.length_unit;
+        p.num_solver_iterations = settings.solver_iterations;
+        p.num_internal_pgs_iterations = settings.pgs_iterations;
+        p.normalized_prediction_distance = settings.prediction_distance / settings.length_unit;
+
+        let options = UrdfLoaderOptions {
+            collider_blueprint: ColliderBuilder::default()
+                .density(0.0)
+                .friction(settings.link_friction)
+                .friction_combine_rule(CoefficientCombineRule::Multiply)
+                .restitution(0.0),
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            enable_joint_collisions: false,
+            ..UrdfLoaderOptions::default()
+        };
+        let mut robot = UrdfRobot::from_robot(&model.urdf, options, Path::new("."));
+        robot.append_transform(&Pose::new(
+            Vector::new(0.0, 0.0, height as Real),
+            Vector::new(0.0, 0.0, std::f32::consts::FRAC_PI_6),
+        ));
+
+        let mut link_parts = Vec::with_capacity(robot.links.len());
+        for link in &mut robot.links {
+            let name = &model.urdf.links[link.urdf_link_index].name;
+            let part = part_of_link(name);
+            for collider in &mut link.colliders {
+                collider.collider.set_collision_groups(groups(part, failed));
+                if matches!(part, Part::Leg { link: JointKind::Tibia, .. }) {
+                    collider.collider.set_friction(settings.foot_friction);
+                }
+            }
+            link_parts.push((part, link.colliders.len()));
+        }
+        let urdf_joint_names: Vec<String> =
+            robot.joints.iter().map(|j| model.urdf.joints[j.urdf_joint_index].name.clone()).collect();
+
+        let handles = robot.insert_using_multibody_joints(
+            &mut physics.bodies,
+            &mut physics.colliders,
+            &mut physics.multibody_joints,
+            UrdfMultibodyOptions::empty(),
+        );
+
+        let mut parts = Vec::new();
+        for (link, (part, _)) in handles.links.iter().zip(&link_parts) {
+            for collider in &link.colliders {
+                let index = collider.handle.into_raw_parts().0 as usize;
+                if parts.len() <= index {
+                    parts.resize(index + 1, None);
+                }
+                parts[index] = Some(*part);
+            }
+        }
+        let base = handles.links[link_parts.iter().position(|(p, _)| *p == Part::Base).expect("base link")].body;
+
+        let ground = physics.colliders.insert(
+            ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
+                .friction(settings.foot_friction)
+                .friction_combine_rule(CoefficientCombineRule::Multiply)
+                .restitution(0.0)
+                .collision_groups(groups(Part::Ground, failed)),
+        );
+        let index = ground.into_raw_parts().0 as usize;
+        if parts.len() <= index {
+            parts.resize(index + 1, None);
+        }
+        parts[index] = Some(Part::Ground);
+
+        let mut servo_links = [[usize::MAX; JOINTS_PER_LEG]; LEG_COUNT];
+        let mut multibody = None;
+        for (joint, name) in handles.joints.iter().zip(&urdf_joint_names) {
+            let handle = joint.joint.expect("every URDF joint becomes a multibody joint");
+            let (mb, link) = physics.multibody_joints.get(handle).expect("inserted joint");
+            let _ = mb;
+            let (leg, kind) = joint_of_name(name);
+            servo_links[leg - 1][kind as usize] = link;
+            multibody = Some(handle);
+        }
+        let multibody = multibody.expect("the robot has joints");
+        let servos = std::array::from_fn(|leg| {
+            std::array::from_fn(|j| Servo { link: servo_links[leg][j], limits: model.legs[leg].joints[j].limits })
+        });
+
+        let mut world = World { physics, base, multibody, servos, parts };
+        world.pose_joints(initial, settings);
+        world
+    }
+
+    /// Puts every joint at `angles` with zero velocity and sets the servos' damping and effort.
+    fn pose_joints(&mut self, angles: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], settings: &SimSettings) {
+        let (mb, _) = self.physics.multibody_joints.get_mut(self.multibody).expect("robot multibody");
+        let mut displacement = vec![0.0; mb.ndofs()];
+        for (leg, servos) in self.servos.iter().enumerate() {
+            for (j, servo) in servos.iter().enumerate() {
+                let link = mb.link_mut(servo.link).expect("servo link");
+                displacement[link.assembly_id()] = angles[leg][j] as Real;
+                link.joint
+                    .data
+                    .set_motor_velocity(JointAxis::AngX, 0.0, settings.servo_damping)
+                    .set_motor_max_force(JointAxis::AngX, servo.limits.effort as Real);
+            }
+        }
+        mb.apply_displacements(&displacement);
+        mb.damping_mut().fill(settings.dof_damping);
+        mb.forward_kinematics(&self.physics.bodies, true);
+        mb.update_rigid_bodies(&mut self.physics.bodies, true);
+    }
+
+    /// Current joint angles, by leg and joint.
+    pub fn joint_angles(&self) -> [[f64; JOINTS_PER_LEG]; LEG_COUNT] {
+        let (mb, _) = self.physics.multibody_joints.get(self.multibody).expect("robot multibody");
+        self.servos.map(|servos| {
+            servos.map(|s| mb.link(s.link).expect("servo link").joint.coords()[3] as f64)
+        })
+    }
+
+    /// Sets every servo's desired velocity: clamp(gain * (target - q), -v_max, v_max).
+    pub fn command(&mut self, targets: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], gain: f64) {
+        let (mb, _) = self.physics.multibody_joints.get_mut(self.multibody).expect("robot multibody");
+        for (servos, leg_targets) in self.servos.iter().zip(targets) {
+            for (servo, &target) in servos.iter().zip(leg_targets) {
+                let link = mb.link_mut(servo.link).expect("servo link");
+                let q = link.joint.coords()[3] as f64;
+                let v_max = servo.limits.velocity;
+                let velocity = (gain * (target - q)).clamp(-v_max, v_max);
+                let damping = link.joint.data.motors[JointAxis::AngX as usize].damping;
+                link.joint.data.set_motor_velocity(JointAxis::AngX, velocity as Real, damping);
+            }
+        }
+    }
+
+    /// The part a collider belongs to.
+    pub fn part(&self, collider: ColliderHandle) -> Option<Part> {
+        self.parts.get(collider.into_raw_parts().0 as usize).copied().flatten()
+    }
+
+    /// Every contacting pair of parts whose closest contact point is within `distance`.
+    pub fn contacts(&self, distance: Real) -> impl Iterator<Item = (Part, Part)> + '_ {
+        self.physics.contact_pairs().filter_map(move |pair| {
+            let rigid = pair.rigid()?;
+            let near = rigid.manifolds.iter().flat_map(|m| m.points.iter()).any(|p| p.dist <= distance);
+            if !near {
+                return None;
+            }
+            Some((self.part(pair.collider1)?, self.part(pair.collider2)?))
+        })
+    }
+}
+
+fn part_of_link(name: &str) -> Part {
+    if name == "base_link" {
+        return Part::Base;
+    }
+    let (kind, leg) = name.split_once('_').expect("leg links are named kind_leg");
+    let link = JointKind::ALL.into_iter().find(|k| k.name() == kind).expect("known link kind");
+    Part::Leg { leg: leg.parse().expect("leg number"), link }
+}
+
+fn joint_of_name(name: &str) -> (usize, JointKind) {
+    let (kind, leg) = name.split_once("_joint_").expect("joints are named kind_joint_leg");
+    let kind = JointKind::ALL.into_iter().find(|k| k.name() == kind).expect("known joint kind");
+    (leg.parse().expect("leg number"), kind)
+}
