@@ -1,5 +1,7 @@
-//! gaitmap-adapt: the operator's and researcher's client. Today it prints gaits; evaluation and
-//! M-BOA adaptation sessions join it as subcommands.
+//! gaitmap-adapt: the operator's and researcher's client. It prints gaits and evaluates them in
+//! simulation, intact or damaged; M-BOA adaptation sessions join it as a subcommand.
+
+mod eval;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -29,12 +31,18 @@ enum Command {
         after_help = "Examples:\n  gaitmap-adapt gait tripod\n  gaitmap-adapt gait --genome 0.7,0.6,0.5,...   (32 genes)\n  gaitmap-adapt gait --genome-file elite.json --output elite.csv\n\nAn infeasible genome prints the leg, sample and cause, and exits with status 2."
     )]
     Gait(GaitArgs),
+    /// Evaluate a gait in the simulator and print the result as JSON (or a table per scenario).
+    #[command(
+        after_help = "Examples:\n  gaitmap-adapt eval tripod\n  gaitmap-adapt eval tripod --failed-legs 1,4\n  gaitmap-adapt eval tripod --scenario S1\n  gaitmap-adapt eval --genome-file elite.json --trace run.csv\n\nWithout failed legs the map-building evaluation runs (it stops at any self-collision or\nbody-ground contact); with failed legs or a scenario the damaged-robot evaluation runs."
+    )]
+    Eval(eval::EvalArgs),
 }
 
 /// Which gait to use: a named reference gait or a genome.
 #[derive(Args)]
-struct GaitChoice {
+pub struct GaitChoice {
     /// A named gait: tripod, wave or quadruped.
+    #[arg(value_name = "GAIT")]
     #[arg(conflicts_with_all = ["genome", "genome_file"], required_unless_present_any = ["genome", "genome_file"])]
     name: Option<ReferenceGait>,
     /// A genome: 32 genes in [0, 1], comma-separated or as a JSON array.
@@ -46,7 +54,14 @@ struct GaitChoice {
 }
 
 impl GaitChoice {
-    fn genome(&self) -> Result<Genome> {
+    /// A label for reports: the gait's name, or "genome".
+    pub fn label(&self) -> String {
+        self.name
+            .map_or_else(|| "genome".to_string(), |g| g.to_string())
+    }
+
+    /// The genome chosen on the command line.
+    pub fn genome(&self) -> Result<Genome> {
         if let Some(gait) = self.name {
             return Ok(gait.genome());
         }
@@ -72,7 +87,7 @@ struct GaitArgs {
 /// A failure that is not the user's input being malformed: the genome is valid but cannot walk.
 #[derive(Debug, thiserror::Error)]
 #[error("infeasible gait: {0}")]
-struct InfeasibleGait(gaitmap_common::controller::Infeasible);
+pub struct InfeasibleGait(pub gaitmap_common::controller::Infeasible);
 
 fn gait(args: &GaitArgs) -> Result<()> {
     let model = RobotModel::embedded()?;
@@ -105,6 +120,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Gait(args) => gait(args),
+        Command::Eval(args) => eval::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

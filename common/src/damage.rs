@@ -45,7 +45,10 @@ impl FromStr for FailedLegs {
         }
         let mut set = [false; LEG_COUNT];
         for field in text.split(',') {
-            let leg: usize = field.trim().parse().map_err(|_| format!("{field:?} is not a leg number (1-6)"))?;
+            let leg: usize = field
+                .trim()
+                .parse()
+                .map_err(|_| format!("{field:?} is not a leg number (1-6)"))?;
             if !(1..=LEG_COUNT).contains(&leg) {
                 return Err(format!("leg {leg} does not exist: legs are numbered 1-6"));
             }
@@ -77,7 +80,13 @@ pub enum Scenario {
 
 impl Scenario {
     /// All scenarios in order.
-    pub const ALL: [Scenario; 5] = [Scenario::S0, Scenario::S1, Scenario::S2, Scenario::S3, Scenario::S4];
+    pub const ALL: [Scenario; 5] = [
+        Scenario::S0,
+        Scenario::S1,
+        Scenario::S2,
+        Scenario::S3,
+        Scenario::S4,
+    ];
 
     /// The leg combinations of this scenario, in the paper's order.
     pub fn combinations(self) -> Vec<FailedLegs> {
@@ -104,7 +113,9 @@ impl FromStr for Scenario {
         Scenario::ALL
             .into_iter()
             .find(|s| s.to_string().eq_ignore_ascii_case(text.trim()))
-            .ok_or_else(|| format!("unknown scenario {text:?}: the scenarios are S0, S1, S2, S3, S4"))
+            .ok_or_else(|| {
+                format!("unknown scenario {text:?}: the scenarios are S0, S1, S2, S3, S4")
+            })
     }
 }
 
@@ -114,7 +125,10 @@ mod tests {
 
     #[test]
     fn twenty_one_combinations_in_all() {
-        let all: Vec<FailedLegs> = Scenario::ALL.iter().flat_map(|s| s.combinations()).collect();
+        let all: Vec<FailedLegs> = Scenario::ALL
+            .iter()
+            .flat_map(|s| s.combinations())
+            .collect();
         assert_eq!(all.len(), 1 + 6 + 3 + 6 + 6);
         let unique: std::collections::HashSet<_> = all.iter().collect();
         assert_eq!(unique.len(), all.len());
@@ -125,9 +139,18 @@ mod tests {
     fn failed_legs_parse_with_clear_errors() {
         assert_eq!("1,4".parse::<FailedLegs>().unwrap().legs(), vec![1, 4]);
         assert_eq!("none".parse::<FailedLegs>().unwrap(), FailedLegs::default());
-        assert_eq!("7".parse::<FailedLegs>().unwrap_err(), "leg 7 does not exist: legs are numbered 1-6");
-        assert_eq!("2,2".parse::<FailedLegs>().unwrap_err(), "leg 2 is listed twice");
-        assert!("x".parse::<FailedLegs>().unwrap_err().contains("not a leg number"));
+        assert_eq!(
+            "7".parse::<FailedLegs>().unwrap_err(),
+            "leg 7 does not exist: legs are numbered 1-6"
+        );
+        assert_eq!(
+            "2,2".parse::<FailedLegs>().unwrap_err(),
+            "leg 2 is listed twice"
+        );
+        assert!("x"
+            .parse::<FailedLegs>()
+            .unwrap_err()
+            .contains("not a leg number"));
         assert_eq!("s4".parse::<Scenario>(), Ok(Scenario::S4));
     }
 }

@@ -5,18 +5,24 @@
 //! Two modes: map building (an intact robot; any robot-robot contact or body-ground contact ends
 //! the run with zero performance) and damaged (failed legs locked out of the way, no early end).
 
+mod fingerprint;
+pub mod trace;
 mod world;
+pub use fingerprint::{Fingerprint, RAPIER_VERSION};
+#[cfg(test)]
+mod tests;
 
 pub use world::Part;
 use world::World;
 
-use crate::controller::{GaitController, GaitTable, Infeasible, SAMPLES_PER_CYCLE};
+use crate::controller::{GaitController, Infeasible, SAMPLES_PER_CYCLE};
 use crate::genome::Genome;
 use crate::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use std::fmt;
 
 /// Joint angles a failed leg is locked at: coxa 0, femur +pi/2, tibia -150 deg.
-pub const LOCKED_LEG_ANGLES: [f64; JOINTS_PER_LEG] = [0.0, std::f64::consts::FRAC_PI_2, -2.6179938779914944];
+pub const LOCKED_LEG_ANGLES: [f64; JOINTS_PER_LEG] =
+    [0.0, std::f64::consts::FRAC_PI_2, -2.6179938779914944];
 
 /// Physics and servo settings of an evaluation. The defaults are the paper's robot.
 #[derive(Clone, Debug, PartialEq)]
@@ -90,7 +96,11 @@ pub enum Termination {
     /// Never simulated: the controller cannot run the genome.
     Infeasible(Infeasible),
     /// Two robot parts touched (map building).
-    RobotCollision { step: usize, first: Part, second: Part },
+    RobotCollision {
+        step: usize,
+        first: Part,
+        second: Part,
+    },
     /// A link other than a tibia touched the ground (map building).
     BodyGround { step: usize, part: Part },
     /// The physics produced a non-finite state.
@@ -109,11 +119,24 @@ impl fmt::Display for Termination {
         match self {
             Termination::Completed => write!(f, "completed"),
             Termination::Infeasible(why) => write!(f, "infeasible: {why}"),
-            Termination::RobotCollision { step, first, second } => {
-                write!(f, "leg collision at step {step}: {} touched {}", first.describe(), second.describe())
+            Termination::RobotCollision {
+                step,
+                first,
+                second,
+            } => {
+                write!(
+                    f,
+                    "leg collision at step {step}: {} touched {}",
+                    first.describe(),
+                    second.describe()
+                )
             }
             Termination::BodyGround { step, part } => {
-                write!(f, "body-ground contact at step {step}: {} touched the ground", part.describe())
+                write!(
+                    f,
+                    "body-ground contact at step {step}: {} touched the ground",
+                    part.describe()
+                )
             }
             Termination::NonFinite { step } => write!(f, "non-finite physics state at step {step}"),
         }
@@ -157,7 +180,11 @@ impl Simulator {
     pub fn new(settings: SimSettings) -> Result<Simulator, ModelError> {
         let model = RobotModel::embedded()?;
         let controller = GaitController::new(&model);
-        Ok(Simulator { model, controller, settings })
+        Ok(Simulator {
+            model,
+            controller,
+            settings,
+        })
     }
 
     /// Evaluates `genome`; infeasible genomes are reported without simulating.
@@ -166,7 +193,12 @@ impl Simulator {
     }
 
     /// As [`Simulator::evaluate`], calling `trace` after every physics step.
-    pub fn evaluate_traced(&self, genome: &Genome, mode: Mode, mut trace: impl FnMut(&StepRecord)) -> Evaluation {
+    pub fn evaluate_traced(
+        &self,
+        genome: &Genome,
+        mode: Mode,
+        mut trace: impl FnMut(&StepRecord),
+    ) -> Evaluation {
         let table = match self.controller.build(genome) {
             Ok(table) => table,
             Err(why) => return failed(Termination::Infeasible(why)),
@@ -176,13 +208,24 @@ impl Simulator {
             Mode::Damaged { failed } => failed,
         };
         let targets_at = |sample: usize| -> [[f64; JOINTS_PER_LEG]; LEG_COUNT] {
-            std::array::from_fn(|leg| if failed_legs[leg] { LOCKED_LEG_ANGLES } else { table.legs[leg].targets[sample] })
+            std::array::from_fn(|leg| {
+                if failed_legs[leg] {
+                    LOCKED_LEG_ANGLES
+                } else {
+                    table.legs[leg].targets[sample]
+                }
+            })
         };
         let height = genome.decode().h;
-        let mut world = World::new(&self.model, &self.settings, height, &targets_at(0), &failed_legs);
+        let mut world = World::new(
+            &self.model,
+            &self.settings,
+            height,
+            &targets_at(0),
+            &failed_legs,
+        );
         let steps = self.settings.steps();
         let mut contact_steps = [0usize; LEG_COUNT];
-        let record_trace = self.wants_trace(&table);
         for step in 0..steps {
             let targets = targets_at(step % SAMPLES_PER_CYCLE);
             world.command(&targets, self.settings.servo_gain);
@@ -195,12 +238,22 @@ impl Simulator {
                     _ => (a, false),
                 };
                 match (other, ground) {
-                    (Part::Leg { leg, link: JointKind::Tibia }, true) => feet[leg - 1] = true,
+                    (
+                        Part::Leg {
+                            leg,
+                            link: JointKind::Tibia,
+                        },
+                        true,
+                    ) => feet[leg - 1] = true,
                     (part, true) if mode == Mode::MapBuilding => {
                         return failed(Termination::BodyGround { step, part });
                     }
                     (_, false) if mode == Mode::MapBuilding => {
-                        return failed(Termination::RobotCollision { step, first: a, second: b });
+                        return failed(Termination::RobotCollision {
+                            step,
+                            first: a,
+                            second: b,
+                        });
                     }
                     _ => {}
                 }
@@ -212,7 +265,7 @@ impl Simulator {
             for (count, &on) in contact_steps.iter_mut().zip(&feet) {
                 *count += on as usize;
             }
-            if record_trace {
+            {
                 let (roll, pitch, yaw) = base.rotation.to_euler(rapier3d::glamx::EulerRot::XYZ);
                 trace(&StepRecord {
                     step,
@@ -232,12 +285,12 @@ impl Simulator {
             termination: Termination::Completed,
         }
     }
-
-    fn wants_trace(&self, _table: &GaitTable) -> bool {
-        true
-    }
 }
 
 fn failed(termination: Termination) -> Evaluation {
-    Evaluation { performance: 0.0, descriptor: [0.0; LEG_COUNT], termination }
+    Evaluation {
+        performance: 0.0,
+        descriptor: [0.0; LEG_COUNT],
+        termination,
+    }
 }

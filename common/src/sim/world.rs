@@ -14,7 +14,10 @@ pub enum Part {
     Ground,
     Base,
     /// A leg link: leg number 1..=6 and which link.
-    Leg { leg: usize, link: JointKind },
+    Leg {
+        leg: usize,
+        link: JointKind,
+    },
 }
 
 impl Part {
@@ -118,14 +121,23 @@ impl World {
             let part = part_of_link(name);
             for collider in &mut link.colliders {
                 collider.collider.set_collision_groups(groups(part, failed));
-                if matches!(part, Part::Leg { link: JointKind::Tibia, .. }) {
+                if matches!(
+                    part,
+                    Part::Leg {
+                        link: JointKind::Tibia,
+                        ..
+                    }
+                ) {
                     collider.collider.set_friction(settings.foot_friction);
                 }
             }
             link_parts.push((part, link.colliders.len()));
         }
-        let urdf_joint_names: Vec<String> =
-            robot.joints.iter().map(|j| model.urdf.joints[j.urdf_joint_index].name.clone()).collect();
+        let urdf_joint_names: Vec<String> = robot
+            .joints
+            .iter()
+            .map(|j| model.urdf.joints[j.urdf_joint_index].name.clone())
+            .collect();
 
         let handles = robot.insert_using_multibody_joints(
             &mut physics.bodies,
@@ -144,7 +156,11 @@ impl World {
                 parts[index] = Some(*part);
             }
         }
-        let base = handles.links[link_parts.iter().position(|(p, _)| *p == Part::Base).expect("base link")].body;
+        let base = handles.links[link_parts
+            .iter()
+            .position(|(p, _)| *p == Part::Base)
+            .expect("base link")]
+        .body;
 
         let ground = physics.colliders.insert(
             ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
@@ -162,8 +178,13 @@ impl World {
         let mut servo_links = [[usize::MAX; JOINTS_PER_LEG]; LEG_COUNT];
         let mut multibody = None;
         for (joint, name) in handles.joints.iter().zip(&urdf_joint_names) {
-            let handle = joint.joint.expect("every URDF joint becomes a multibody joint");
-            let (mb, link) = physics.multibody_joints.get(handle).expect("inserted joint");
+            let handle = joint
+                .joint
+                .expect("every URDF joint becomes a multibody joint");
+            let (mb, link) = physics
+                .multibody_joints
+                .get(handle)
+                .expect("inserted joint");
             let _ = mb;
             let (leg, kind) = joint_of_name(name);
             servo_links[leg - 1][kind as usize] = link;
@@ -171,17 +192,30 @@ impl World {
         }
         let multibody = multibody.expect("the robot has joints");
         let servos = std::array::from_fn(|leg| {
-            std::array::from_fn(|j| Servo { link: servo_links[leg][j], limits: model.legs[leg].joints[j].limits })
+            std::array::from_fn(|j| Servo {
+                link: servo_links[leg][j],
+                limits: model.legs[leg].joints[j].limits,
+            })
         });
 
-        let mut world = World { physics, base, multibody, servos, parts };
+        let mut world = World {
+            physics,
+            base,
+            multibody,
+            servos,
+            parts,
+        };
         world.pose_joints(initial, settings);
         world
     }
 
     /// Puts every joint at `angles` with zero velocity and sets the servos' damping and effort.
     fn pose_joints(&mut self, angles: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], settings: &SimSettings) {
-        let (mb, _) = self.physics.multibody_joints.get_mut(self.multibody).expect("robot multibody");
+        let (mb, _) = self
+            .physics
+            .multibody_joints
+            .get_mut(self.multibody)
+            .expect("robot multibody");
         let mut displacement = vec![0.0; mb.ndofs()];
         for (leg, servos) in self.servos.iter().enumerate() {
             for (j, servo) in servos.iter().enumerate() {
@@ -201,7 +235,11 @@ impl World {
 
     /// Current joint angles, by leg and joint.
     pub fn joint_angles(&self) -> [[f64; JOINTS_PER_LEG]; LEG_COUNT] {
-        let (mb, _) = self.physics.multibody_joints.get(self.multibody).expect("robot multibody");
+        let (mb, _) = self
+            .physics
+            .multibody_joints
+            .get(self.multibody)
+            .expect("robot multibody");
         self.servos.map(|servos| {
             servos.map(|s| mb.link(s.link).expect("servo link").joint.coords()[3] as f64)
         })
@@ -209,7 +247,11 @@ impl World {
 
     /// Sets every servo's desired velocity: clamp(gain * (target - q), -v_max, v_max).
     pub fn command(&mut self, targets: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], gain: f64) {
-        let (mb, _) = self.physics.multibody_joints.get_mut(self.multibody).expect("robot multibody");
+        let (mb, _) = self
+            .physics
+            .multibody_joints
+            .get_mut(self.multibody)
+            .expect("robot multibody");
         for (servos, leg_targets) in self.servos.iter().zip(targets) {
             for (servo, &target) in servos.iter().zip(leg_targets) {
                 let link = mb.link_mut(servo.link).expect("servo link");
@@ -217,21 +259,30 @@ impl World {
                 let v_max = servo.limits.velocity;
                 let velocity = (gain * (target - q)).clamp(-v_max, v_max);
                 let damping = link.joint.data.motors[JointAxis::AngX as usize].damping;
-                link.joint.data.set_motor_velocity(JointAxis::AngX, velocity as Real, damping);
+                link.joint
+                    .data
+                    .set_motor_velocity(JointAxis::AngX, velocity as Real, damping);
             }
         }
     }
 
     /// The part a collider belongs to.
     pub fn part(&self, collider: ColliderHandle) -> Option<Part> {
-        self.parts.get(collider.into_raw_parts().0 as usize).copied().flatten()
+        self.parts
+            .get(collider.into_raw_parts().0 as usize)
+            .copied()
+            .flatten()
     }
 
     /// Every contacting pair of parts whose closest contact point is within `distance`.
     pub fn contacts(&self, distance: Real) -> impl Iterator<Item = (Part, Part)> + '_ {
         self.physics.contact_pairs().filter_map(move |pair| {
             let rigid = pair.rigid()?;
-            let near = rigid.manifolds.iter().flat_map(|m| m.points.iter()).any(|p| p.dist <= distance);
+            let near = rigid
+                .manifolds
+                .iter()
+                .flat_map(|m| m.points.iter())
+                .any(|p| p.dist <= distance);
             if !near {
                 return None;
             }
@@ -245,12 +296,23 @@ fn part_of_link(name: &str) -> Part {
         return Part::Base;
     }
     let (kind, leg) = name.split_once('_').expect("leg links are named kind_leg");
-    let link = JointKind::ALL.into_iter().find(|k| k.name() == kind).expect("known link kind");
-    Part::Leg { leg: leg.parse().expect("leg number"), link }
+    let link = JointKind::ALL
+        .into_iter()
+        .find(|k| k.name() == kind)
+        .expect("known link kind");
+    Part::Leg {
+        leg: leg.parse().expect("leg number"),
+        link,
+    }
 }
 
 fn joint_of_name(name: &str) -> (usize, JointKind) {
-    let (kind, leg) = name.split_once("_joint_").expect("joints are named kind_joint_leg");
-    let kind = JointKind::ALL.into_iter().find(|k| k.name() == kind).expect("known joint kind");
+    let (kind, leg) = name
+        .split_once("_joint_")
+        .expect("joints are named kind_joint_leg");
+    let kind = JointKind::ALL
+        .into_iter()
+        .find(|k| k.name() == kind)
+        .expect("known joint kind");
     (leg.parse().expect("leg number"), kind)
 }

@@ -1,0 +1,172 @@
+//! `gaitmap-adapt eval`: one simulated evaluation of a gait (JSON out, optional per-step trace),
+//! or every damage combination of a scenario (a table), run on all cores.
+
+use crate::{GaitChoice, InfeasibleGait};
+use anyhow::{Context, Result};
+use clap::Args;
+use gaitmap_common::damage::{FailedLegs, Scenario};
+use gaitmap_common::files::AtomicFile;
+use gaitmap_common::genome::Genome;
+use gaitmap_common::sim::{trace, Evaluation, Mode, SimSettings, Simulator, Termination};
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    gait: GaitChoice,
+    /// Failed legs, e.g. `1,4` (legs 1-6 counter-clockwise from the left front).
+    #[arg(long, conflicts_with = "scenario")]
+    failed_legs: Option<FailedLegs>,
+    /// Run every leg combination of a failure scenario: S0 (none) to S4 (two adjacent legs).
+    #[arg(long)]
+    scenario: Option<Scenario>,
+    /// Evaluation length in seconds.
+    #[arg(long, default_value_t = 5.0, value_parser = positive_seconds)]
+    duration: f64,
+    /// Write a per-step CSV trace of the evaluation here (not with --scenario).
+    #[arg(long, conflicts_with = "scenario")]
+    trace: Option<PathBuf>,
+}
+
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 && s <= 3600.0 => Ok(s),
+        _ => Err(format!(
+            "{text:?} is not a duration in seconds between 0 and 3600"
+        )),
+    }
+}
+
+pub fn run(args: &EvalArgs) -> Result<()> {
+    let genome = args.gait.genome()?;
+    let settings = SimSettings {
+        duration: args.duration,
+        ..SimSettings::default()
+    };
+    let sim = Simulator::new(settings)?;
+    if let Some(scenario) = args.scenario {
+        return scenario_table(&sim, &genome, scenario);
+    }
+    let mode = match args.failed_legs {
+        Some(failed) if failed != FailedLegs::default() => Mode::Damaged { failed: failed.0 },
+        _ => Mode::MapBuilding,
+    };
+    let start = Instant::now();
+    let evaluation = match &args.trace {
+        None => sim.evaluate(&genome, mode),
+        Some(path) => {
+            let mut file = AtomicFile::create(path)?;
+            let mut out = BufWriter::new(&mut file);
+            trace::write_header(&mut out)?;
+            let mut error = None;
+            let evaluation = sim.evaluate_traced(&genome, mode, |record| {
+                if error.is_none() {
+                    error = trace::write_row(&mut out, record).err();
+                }
+            });
+            if let Some(e) = error {
+                return Err(e)
+                    .with_context(|| format!("cannot write the trace {}", path.display()));
+            }
+            out.flush()?;
+            drop(out);
+            file.commit()?;
+            evaluation
+        }
+    };
+    let wall = start.elapsed().as_secs_f64();
+    if let Termination::Infeasible(why) = evaluation.termination {
+        return Err(InfeasibleGait(why).into());
+    }
+    let failed = args.failed_legs.unwrap_or_default();
+    let report = report(
+        &args.gait.label(),
+        failed,
+        mode,
+        &sim.settings,
+        &evaluation,
+        wall,
+    );
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(())
+}
+
+fn report(
+    gait: &str,
+    failed: FailedLegs,
+    mode: Mode,
+    settings: &SimSettings,
+    e: &Evaluation,
+    wall: f64,
+) -> serde_json::Value {
+    serde_json::json!({
+        "gait": gait,
+        "mode": match mode { Mode::MapBuilding => "map-building", Mode::Damaged { .. } => "damaged" },
+        "failed_legs": failed.legs(),
+        "duration_s": settings.duration,
+        "performance_m": e.performance,
+        "speed_m_per_s": e.performance / settings.duration,
+        "descriptor": e.descriptor,
+        "termination": e.termination.to_string(),
+        "valid": e.termination.is_valid(),
+        "wall_seconds": wall,
+    })
+}
+
+/// Evaluates every combination of `scenario` on all cores and prints one row per combination.
+fn scenario_table(sim: &Simulator, genome: &Genome, scenario: Scenario) -> Result<()> {
+    let combinations = scenario.combinations();
+    let results: Mutex<Vec<Option<(Evaluation, f64)>>> = Mutex::new(vec![None; combinations.len()]);
+    let next = AtomicUsize::new(0);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(combinations.len());
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(failed) = combinations.get(i) else {
+                    break;
+                };
+                let start = Instant::now();
+                let e = sim.evaluate(genome, Mode::Damaged { failed: failed.0 });
+                let wall = start.elapsed().as_secs_f64();
+                results
+                    .lock()
+                    .expect("no thread panics while holding the lock")[i] = Some((e, wall));
+            });
+        }
+    });
+    let results = results.into_inner().expect("all threads joined");
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "scenario {scenario}, {} s damaged-robot evaluations",
+        sim.settings.duration
+    )?;
+    writeln!(
+        out,
+        "{:<12} {:>12} {:>14}  {:>8}  termination",
+        "failed legs", "speed m/s", "performance m", "wall s"
+    )?;
+    for (failed, result) in combinations.iter().zip(results) {
+        let (e, wall) = result.expect("every combination was evaluated");
+        if let Termination::Infeasible(why) = e.termination {
+            return Err(InfeasibleGait(why).into());
+        }
+        writeln!(
+            out,
+            "{:<12} {:>12.4} {:>14.4}  {:>8.3}  {}",
+            failed.to_string(),
+            e.performance / sim.settings.duration,
+            e.performance,
+            wall,
+            e.termination
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,182 @@
+//! Fidelity and behaviour tests of the simulated robot against the reference simulator's numbers.
+
+use super::*;
+use crate::damage::FailedLegs;
+use crate::gaits::ReferenceGait;
+use crate::genome::GaitParams;
+
+fn simulator(duration: f64) -> Simulator {
+    Simulator::new(SimSettings {
+        duration,
+        ..SimSettings::default()
+    })
+    .expect("embedded robot")
+}
+
+fn tripod_with(edit: impl Fn(&mut GaitParams)) -> Genome {
+    let mut params = ReferenceGait::Tripod.params();
+    edit(&mut params);
+    Genome::encode(&params).unwrap()
+}
+
+fn trace(sim: &Simulator, genome: &Genome, mode: Mode) -> (Evaluation, Vec<StepRecord>) {
+    let mut records = Vec::new();
+    let evaluation = sim.evaluate_traced(genome, mode, |r| records.push(r.clone()));
+    (evaluation, records)
+}
+
+#[test]
+fn undamaged_tripod_walks_like_the_reference() {
+    let sim = simulator(5.0);
+    let (e, records) = trace(&sim, &ReferenceGait::Tripod.genome(), Mode::MapBuilding);
+    assert_eq!(e.termination, Termination::Completed);
+    let speed = e.performance / 5.0;
+    assert!(
+        (speed / 0.2832 - 1.0).abs() <= 0.05,
+        "tripod speed {speed} m/s, reference 0.2832"
+    );
+    assert_eq!(records.len(), 1200);
+    for r in &records {
+        assert!(
+            (0.12..=0.16).contains(&r.position[2]),
+            "base height {} at step {}",
+            r.position[2],
+            r.step
+        );
+    }
+    let last = records.last().unwrap();
+    assert!(
+        last.position[1].abs() < 0.1,
+        "lateral drift {} m",
+        last.position[1]
+    );
+    let yaw_change = last.orientation[2] - std::f64::consts::FRAC_PI_6;
+    assert!(yaw_change.abs() < 0.1, "yaw changed by {yaw_change} rad");
+    for (leg, share) in e.descriptor.iter().enumerate() {
+        assert!(
+            (0.5..=0.65).contains(share),
+            "leg {} duty factor {share}",
+            leg + 1
+        );
+    }
+}
+
+#[test]
+fn every_tripod_foot_is_on_the_ground_at_the_start() {
+    let (_, records) = trace(
+        &simulator(0.05),
+        &ReferenceGait::Tripod.genome(),
+        Mode::MapBuilding,
+    );
+    assert_eq!(records[0].feet, [true; LEG_COUNT]);
+}
+
+#[test]
+fn failed_legs_stay_locked_and_give_no_support() {
+    let failed = FailedLegs::of(&[1, 4]);
+    let (e, records) = trace(
+        &simulator(2.0),
+        &ReferenceGait::Tripod.genome(),
+        Mode::Damaged { failed: failed.0 },
+    );
+    assert_eq!(e.termination, Termination::Completed);
+    for r in &records {
+        for leg in [0, 3] {
+            for (q, lock) in r.joints[leg].iter().zip(LOCKED_LEG_ANGLES) {
+                assert!(
+                    (q - lock).abs() < 10f64.to_radians(),
+                    "leg {} joint at {q}, lock {lock}",
+                    leg + 1
+                );
+            }
+            assert!(
+                !r.feet[leg],
+                "a locked leg touched the ground at step {}",
+                r.step
+            );
+        }
+    }
+    assert_eq!((e.descriptor[0], e.descriptor[3]), (0.0, 0.0));
+}
+
+#[test]
+fn crossing_legs_end_with_the_leg_collision_reason() {
+    // Legs 1 and 2 both reach for the point between them.
+    let genome = tripod_with(|p| {
+        p.v = 0.0;
+        p.legs[0].theta = 1.0;
+        p.legs[1].theta = -1.0;
+    });
+    let e = simulator(1.0).evaluate(&genome, Mode::MapBuilding);
+    let Termination::RobotCollision { first, second, .. } = e.termination else {
+        panic!("expected a leg collision, got {}", e.termination);
+    };
+    let legs = [first, second].map(|p| match p {
+        Part::Leg { leg, .. } => leg,
+        other => panic!("a leg was expected, not {}", other.describe()),
+    });
+    assert!(legs.contains(&1) && legs.contains(&2), "{legs:?}");
+    assert_eq!((e.performance, e.descriptor), (0.0, [0.0; LEG_COUNT]));
+}
+
+#[test]
+fn a_dragging_body_ends_with_the_body_ground_reason() {
+    // At 3 cm the coxae hang 2 mm above the ground.
+    let genome = tripod_with(|p| {
+        p.h = 0.03;
+        p.legs.iter_mut().for_each(|leg| leg.r = 0.2);
+    });
+    let e = simulator(1.0).evaluate(&genome, Mode::MapBuilding);
+    let Termination::BodyGround { part, .. } = e.termination else {
+        panic!("expected the body on the ground, got {}", e.termination);
+    };
+    assert!(
+        !matches!(
+            part,
+            Part::Leg {
+                link: JointKind::Tibia,
+                ..
+            } | Part::Ground
+        ),
+        "{part:?}"
+    );
+    assert!(e
+        .termination
+        .to_string()
+        .starts_with("body-ground contact at step"));
+    // The damaged-robot evaluation never stops early.
+    let damaged = simulator(1.0).evaluate(
+        &genome,
+        Mode::Damaged {
+            failed: [false; LEG_COUNT],
+        },
+    );
+    assert_eq!(damaged.termination, Termination::Completed);
+}
+
+#[test]
+fn infeasible_genomes_are_not_simulated() {
+    let genome = tripod_with(|p| p.legs[2].r = 0.3);
+    let e = simulator(5.0).evaluate(&genome, Mode::MapBuilding);
+    assert!(
+        matches!(e.termination, Termination::Infeasible(_)),
+        "{}",
+        e.termination
+    );
+    assert_eq!((e.performance, e.descriptor), (0.0, [0.0; LEG_COUNT]));
+}
+
+#[test]
+fn repeated_evaluations_are_bit_identical() {
+    let sim = simulator(1.0);
+    let genome = tripod_with(|p| {
+        p.v = 0.22;
+        p.legs[3].s = 0.08;
+    });
+    let bits = |e: &Evaluation| (e.performance.to_bits(), e.descriptor.map(f64::to_bits));
+    let first = sim.evaluate(&genome, Mode::MapBuilding);
+    let second = sim.evaluate(&genome, Mode::MapBuilding);
+    assert_eq!(first.termination, Termination::Completed);
+    assert_eq!(bits(&first), bits(&second));
+    assert_ne!(first.performance, 0.0);
+}
