@@ -28,7 +28,7 @@ struct Cli {
 enum Command {
     /// Print a gait's controller table as CSV: per leg and sample, the foot point and joint targets.
     #[command(
-        after_help = "Examples:\n  gaitmap-adapt gait tripod\n  gaitmap-adapt gait --genome 0.7,0.6,0.5,...   (32 genes)\n  gaitmap-adapt gait --genome-file elite.json --output elite.csv\n\nAn infeasible genome prints the leg, sample and cause, and exits with status 2."
+        after_help = "Examples:\n  gaitmap-adapt gait tripod\n  gaitmap-adapt gait --genome 0.7,0.6,0.5,...   (32 genes)\n  gaitmap-adapt gait --genome-file elite.json --output elite.csv\n\nAn infeasible genome prints the leg, sample and cause, and exits with status 3."
     )]
     Gait(GaitArgs),
     /// Evaluate a gait in the simulator and print the result as JSON (or a table per scenario).
@@ -128,7 +128,7 @@ fn main() -> ExitCode {
         Err(err) => {
             eprintln!("error: {err:#}");
             if err.is::<InfeasibleGait>() {
-                ExitCode::from(2)
+                ExitCode::from(3)
             } else {
                 ExitCode::FAILURE
             }

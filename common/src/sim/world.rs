@@ -131,7 +131,7 @@ impl World {
                     collider.collider.set_friction(settings.foot_friction);
                 }
             }
-            link_parts.push((part, link.colliders.len()));
+            link_parts.push(part);
         }
         let urdf_joint_names: Vec<String> = robot
             .joints
@@ -147,18 +147,14 @@ impl World {
         );
 
         let mut parts = Vec::new();
-        for (link, (part, _)) in handles.links.iter().zip(&link_parts) {
+        for (link, part) in handles.links.iter().zip(&link_parts) {
             for collider in &link.colliders {
-                let index = collider.handle.into_raw_parts().0 as usize;
-                if parts.len() <= index {
-                    parts.resize(index + 1, None);
-                }
-                parts[index] = Some(*part);
+                record_part(&mut parts, collider.handle, *part);
             }
         }
         let base = handles.links[link_parts
             .iter()
-            .position(|(p, _)| *p == Part::Base)
+            .position(|p| *p == Part::Base)
             .expect("base link")]
         .body;
 
@@ -169,11 +165,7 @@ impl World {
                 .restitution(0.0)
                 .collision_groups(groups(Part::Ground, failed)),
         );
-        let index = ground.into_raw_parts().0 as usize;
-        if parts.len() <= index {
-            parts.resize(index + 1, None);
-        }
-        parts[index] = Some(Part::Ground);
+        record_part(&mut parts, ground, Part::Ground);
 
         let mut servo_links = [[usize::MAX; JOINTS_PER_LEG]; LEG_COUNT];
         let mut multibody = None;
@@ -289,6 +281,14 @@ impl World {
             Some((self.part(pair.collider1)?, self.part(pair.collider2)?))
         })
     }
+}
+
+fn record_part(parts: &mut Vec<Option<Part>>, collider: ColliderHandle, part: Part) {
+    let index = collider.into_raw_parts().0 as usize;
+    if parts.len() <= index {
+        parts.resize(index + 1, None);
+    }
+    parts[index] = Some(part);
 }
 
 fn part_of_link(name: &str) -> Part {
