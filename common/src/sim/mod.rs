@@ -189,7 +189,7 @@ impl Simulator {
 
     /// Evaluates `genome`; infeasible genomes are reported without simulating.
     pub fn evaluate(&self, genome: &Genome, mode: Mode) -> Evaluation {
-        self.evaluate_traced(genome, mode, |_| {})
+        self.run(genome, mode, None)
     }
 
     /// As [`Simulator::evaluate`], calling `trace` after every physics step.
@@ -198,6 +198,16 @@ impl Simulator {
         genome: &Genome,
         mode: Mode,
         mut trace: impl FnMut(&StepRecord),
+    ) -> Evaluation {
+        self.run(genome, mode, Some(&mut trace))
+    }
+
+    /// The evaluation loop; step records are only assembled when someone traces.
+    fn run(
+        &self,
+        genome: &Genome,
+        mode: Mode,
+        mut trace: Option<&mut dyn FnMut(&StepRecord)>,
     ) -> Evaluation {
         let table = match self.controller.build(genome) {
             Ok(table) => table,
@@ -265,7 +275,7 @@ impl Simulator {
             for (count, &on) in contact_steps.iter_mut().zip(&feet) {
                 *count += on as usize;
             }
-            {
+            if let Some(trace) = trace.as_mut() {
                 let (roll, pitch, yaw) = base.rotation.to_euler(rapier3d::glamx::EulerRot::XYZ);
                 trace(&StepRecord {
                     step,
