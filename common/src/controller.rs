@@ -544,10 +544,7 @@ mod tests {
         let table = controller().build(&genome).unwrap();
         let coxa: Vec<f64> = table.legs[0].targets.iter().map(|q| q[0]).collect();
         assert!(coxa.iter().all(|&q| q <= 1.745));
-        assert!(
-            coxa.iter().any(|&q| q == 1.745),
-            "some target must have been clamped"
-        );
+        assert!(coxa.contains(&1.745), "some target must have been clamped");
     }
 
     #[test]
