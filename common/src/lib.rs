@@ -1,11 +1,15 @@
-//! gaitmap's library: the hexapod model, the gait controller, and (in later modules) the
-//! simulation and the algorithms. Nothing here talks to a network; the binaries do.
+//! gaitmap's library: the hexapod model and gait controller, the simulated evaluation, and the
+//! algorithms (CVT, archive, MAP-Elites, quality metrics). Nothing here talks to a network; the
+//! binaries do.
 
+pub mod archive;
 pub mod controller;
+pub mod cvt;
 pub mod damage;
 pub mod files;
 pub mod gaits;
 pub mod genome;
+pub mod hash;
 pub mod kinematics;
 pub mod robot;
 pub mod sim;

@@ -4,6 +4,7 @@
 
 use super::{Mode, SimSettings, Simulator};
 use crate::gaits::ReferenceGait;
+use crate::hash::Fnv1a;
 use std::fmt;
 
 /// The rapier3d version the workspace pins (checked against Cargo.toml by a test).
@@ -56,23 +57,6 @@ impl Simulator {
     }
 }
 
-/// 64-bit FNV-1a: stable across Rust releases, unlike `DefaultHasher`.
-struct Fnv1a(u64);
-
-impl Fnv1a {
-    fn new() -> Fnv1a {
-        Fnv1a(0xcbf2_9ce4_8422_2325)
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,12 +87,5 @@ mod tests {
             .fingerprint()
             .to_string()
             .starts_with("gaitmap-common 0.1.0; rapier3d 0.36.1; reference "));
-    }
-
-    #[test]
-    fn fnv1a_matches_its_published_test_vector() {
-        let mut h = Fnv1a::new();
-        h.write(b"a");
-        assert_eq!(h.finish(), 0xaf63dc4c8601ec8c);
     }
 }

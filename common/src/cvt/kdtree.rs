@@ -1,0 +1,245 @@
+//! A static k-d tree over points of any dimension: nearest-neighbour queries in microseconds,
+//! where a linear scan over 40,000 centroids would take tens of microseconds per descriptor.
+
+/// Points stored flat (`dim` values each), indexed by a tree of median splits.
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    dim: usize,
+    points: Vec<f64>,
+    /// Point indices, permuted so every node covers a contiguous range.
+    order: Vec<u32>,
+    nodes: Vec<Node>,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Node {
+    Leaf {
+        start: u32,
+        end: u32,
+    },
+    Split {
+        axis: u32,
+        value: f64,
+        left: u32,
+        right: u32,
+    },
+}
+
+const LEAF_SIZE: usize = 8;
+
+impl KdTree {
+    /// Builds the tree over `points` (a flat array of `points.len() / dim` points).
+    pub fn new(points: Vec<f64>, dim: usize) -> KdTree {
+        assert!(
+            dim > 0 && points.len() % dim == 0,
+            "points must be a whole number of {dim}-D points"
+        );
+        let n = points.len() / dim;
+        let mut tree = KdTree {
+            dim,
+            points,
+            order: (0..n as u32).collect(),
+            nodes: Vec::new(),
+        };
+        if n > 0 {
+            tree.build(0, n);
+        }
+        tree
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Whether the tree holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+
+    /// Point `i` as a slice.
+    pub fn point(&self, i: usize) -> &[f64] {
+        &self.points[i * self.dim..(i + 1) * self.dim]
+    }
+
+    fn build(&mut self, start: usize, end: usize) -> u32 {
+        let id = self.nodes.len() as u32;
+        if end - start <= LEAF_SIZE {
+            self.nodes.push(Node::Leaf {
+                start: start as u32,
+                end: end as u32,
+            });
+            return id;
+        }
+        // Split the widest axis at the median.
+        let axis = (0..self.dim)
+            .map(|a| {
+                let (lo, hi) = self.order[start..end].iter().fold(
+                    (f64::INFINITY, f64::NEG_INFINITY),
+                    |(lo, hi), &i| {
+                        let v = self.points[i as usize * self.dim + a];
+                        (lo.min(v), hi.max(v))
+                    },
+                );
+                (a, hi - lo)
+            })
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .map_or(0, |(a, _)| a);
+        let mid = (start + end) / 2;
+        let (dim, points) = (self.dim, &self.points);
+        self.order[start..end].select_nth_unstable_by(mid - start, |&i, &j| {
+            points[i as usize * dim + axis].total_cmp(&points[j as usize * dim + axis])
+        });
+        let value = self.points[self.order[mid] as usize * self.dim + axis];
+        self.nodes.push(Node::Split {
+            axis: axis as u32,
+            value,
+            left: 0,
+            right: 0,
+        });
+        let left = self.build(start, mid);
+        let right = self.build(mid, end);
+        self.nodes[id as usize] = Node::Split {
+            axis: axis as u32,
+            value,
+            left,
+            right,
+        };
+        id
+    }
+
+    /// Index of the point nearest to `query` (ties go to the lower index), and its squared distance.
+    pub fn nearest(&self, query: &[f64]) -> (usize, f64) {
+        debug_assert_eq!(query.len(), self.dim);
+        let mut best = (usize::MAX, f64::INFINITY);
+        if !self.nodes.is_empty() {
+            self.search(0, query, &mut best);
+        }
+        best
+    }
+
+    /// The nearest point's index, its squared distance, and the second-nearest squared distance
+    /// (infinite when the tree holds one point).
+    pub fn nearest_two(&self, query: &[f64]) -> (usize, f64, f64) {
+        let mut best = [(usize::MAX, f64::INFINITY); 2];
+        if !self.nodes.is_empty() {
+            self.search_two(0, query, &mut best);
+        }
+        (best[0].0, best[0].1, best[1].1)
+    }
+
+    fn search_two(&self, node: u32, query: &[f64], best: &mut [(usize, f64); 2]) {
+        match self.nodes[node as usize] {
+            Node::Leaf { start, end } => {
+                for &i in &self.order[start as usize..end as usize] {
+                    let d = squared_distance(self.point(i as usize), query);
+                    let i = i as usize;
+                    if d < best[0].1 || (d == best[0].1 && i < best[0].0) {
+                        best[1] = best[0];
+                        best[0] = (i, d);
+                    } else if d < best[1].1 {
+                        best[1] = (i, d);
+                    }
+                }
+            }
+            Node::Split {
+                axis,
+                value,
+                left,
+                right,
+            } => {
+                let diff = query[axis as usize] - value;
+                let (near, far) = if diff < 0.0 {
+                    (left, right)
+                } else {
+                    (right, left)
+                };
+                self.search_two(near, query, best);
+                if diff * diff <= best[1].1 {
+                    self.search_two(far, query, best);
+                }
+            }
+        }
+    }
+
+    fn search(&self, node: u32, query: &[f64], best: &mut (usize, f64)) {
+        match self.nodes[node as usize] {
+            Node::Leaf { start, end } => {
+                for &i in &self.order[start as usize..end as usize] {
+                    let d = squared_distance(self.point(i as usize), query);
+                    let i = i as usize;
+                    if d < best.1 || (d == best.1 && i < best.0) {
+                        *best = (i, d);
+                    }
+                }
+            }
+            Node::Split {
+                axis,
+                value,
+                left,
+                right,
+            } => {
+                let diff = query[axis as usize] - value;
+                let (near, far) = if diff < 0.0 {
+                    (left, right)
+                } else {
+                    (right, left)
+                };
+                self.search(near, query, best);
+                if diff * diff <= best.1 {
+                    self.search(far, query, best);
+                }
+            }
+        }
+    }
+}
+
+/// Squared Euclidean distance.
+pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn nearest_agrees_with_a_linear_scan() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let dim = 6;
+        let points: Vec<f64> = (0..2000 * dim).map(|_| rng.random()).collect();
+        let tree = KdTree::new(points.clone(), dim);
+        for _ in 0..500 {
+            let q: Vec<f64> = (0..dim).map(|_| rng.random_range(-0.2..1.2)).collect();
+            let brute = (0..2000)
+                .map(|i| (i, squared_distance(&points[i * dim..(i + 1) * dim], &q)))
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .unwrap();
+            assert_eq!(tree.nearest(&q), brute);
+        }
+    }
+
+    #[test]
+    fn nearest_two_finds_the_runner_up() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let points: Vec<f64> = (0..300 * 3).map(|_| rng.random()).collect();
+        let tree = KdTree::new(points.clone(), 3);
+        for _ in 0..200 {
+            let q: Vec<f64> = (0..3).map(|_| rng.random()).collect();
+            let mut d: Vec<f64> = points.chunks(3).map(|p| squared_distance(p, &q)).collect();
+            d.sort_by(f64::total_cmp);
+            let (i, d1, d2) = tree.nearest_two(&q);
+            assert_eq!((i, d1), tree.nearest(&q));
+            assert_eq!((d1, d2), (d[0], d[1]));
+        }
+    }
+
+    #[test]
+    fn tiny_and_duplicate_sets() {
+        let tree = KdTree::new(vec![0.5, 0.5, 0.5, 0.5, 0.1, 0.9], 2);
+        assert_eq!(tree.nearest(&[0.5, 0.5]).0, 0, "ties go to the lower index");
+        assert_eq!(tree.nearest(&[0.0, 1.0]).0, 2);
+        assert!(KdTree::new(vec![], 3).is_empty());
+    }
+}
