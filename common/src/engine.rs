@@ -1,0 +1,468 @@
+//! CVT-MAP-Elites as a sequence of generations: breed a batch (uniform random genomes while the
+//! archive holds at most 1 % of its niches, offspring of uniformly drawn elites after that), have
+//! it evaluated, insert the results in genome order. The engine does not evaluate anything
+//! itself: a local thread pool or a distributed master plugs in through [`Evaluator`], and
+//! [`MapElites::breed`] / [`MapElites::insert`] let a scheduler drive generations itself.
+//!
+//! Everything random comes from one seeded ChaCha generator whose state is part of
+//! [`MapElites::to_bytes`], so a run stopped after any generation continues exactly.
+
+use crate::archive::{Archive, ArchiveError, ArchiveStats};
+use crate::cvt::Centroids;
+use crate::hash::Fnv1a;
+use crate::variation::Variation;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// The settings of a map-building run (the defaults are the paper's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EngineConfig {
+    /// Genomes per generation (the paper: 239 workers x 10).
+    pub batch_size: usize,
+    /// Random genomes are bred while the archive holds at most this share of the niches.
+    pub random_init: f64,
+    /// Generations run while fewer evaluations than this have been made.
+    pub budget: u64,
+    /// An archive dump is due once this many evaluations have passed since the last one.
+    pub dump_period: u64,
+    /// The variation operator.
+    pub variation: Variation,
+    /// Seed of the run's generator.
+    pub seed: u64,
+}
+
+impl Default for EngineConfig {
+    fn default() -> EngineConfig {
+        EngineConfig {
+            batch_size: 2390,
+            random_init: 0.01,
+            budget: 40_000_000,
+            dump_period: 5_000_000,
+            variation: Variation::default(),
+            seed: 1,
+        }
+    }
+}
+
+impl EngineConfig {
+    /// Evaluations a complete run makes: whole generations until the budget is reached.
+    pub fn total_evaluations(&self) -> u64 {
+        self.budget.div_ceil(self.batch_size as u64) * self.batch_size as u64
+    }
+
+    /// A one-line reason the settings cannot run, if any.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.batch_size == 0 {
+            return Err("batch_size must be at least 1".into());
+        }
+        if !(0.0..=1.0).contains(&self.random_init) {
+            return Err(format!(
+                "random_init is {}, it must be a share in [0, 1]",
+                self.random_init
+            ));
+        }
+        if self.dump_period == 0 {
+            return Err("dump_period must be at least 1 evaluation".into());
+        }
+        Ok(())
+    }
+}
+
+/// A batch of results, in the order of the genomes that produced them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Results {
+    pub performance: Vec<f64>,
+    /// Flat: `descriptor_dim` values per result.
+    pub descriptors: Vec<f64>,
+}
+
+/// Anything that turns genomes into (performance, descriptor) pairs.
+pub trait Evaluator: Sync {
+    /// Genes per genome.
+    fn genome_len(&self) -> usize;
+    /// Values per descriptor.
+    fn descriptor_dim(&self) -> usize;
+    /// Evaluates `genomes` (flat, `genome_len` values each), results in the same order.
+    fn evaluate(&self, genomes: &[f64]) -> Results;
+}
+
+/// What one generation did, with the reference log line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenerationReport {
+    pub generation: u64,
+    pub evaluations: u64,
+    pub stats: ArchiveStats,
+    /// Whether this generation made an archive dump due.
+    pub dump_due: bool,
+}
+
+impl GenerationReport {
+    /// `n_evals archive_size max mean median p5 p95`, the reference log format.
+    pub fn log_line(&self) -> String {
+        let s = &self.stats;
+        format!(
+            "{} {} {:?} {:?} {:?} {:?} {:?}",
+            self.evaluations, s.size, s.max, s.mean, s.median, s.p5, s.p95
+        )
+    }
+}
+
+/// Why a saved engine state could not be restored.
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    #[error("the engine state is truncated or corrupt")]
+    Corrupt,
+    #[error("the engine state was saved by another format version ({0})")]
+    Version(u32),
+    #[error(transparent)]
+    Archive(#[from] ArchiveError),
+}
+
+/// A CVT-MAP-Elites run in progress.
+#[derive(Clone, Debug)]
+pub struct MapElites {
+    pub config: EngineConfig,
+    archive: Archive,
+    rng: ChaCha8Rng,
+    evaluations: u64,
+    since_dump: u64,
+    generation: u64,
+}
+
+impl MapElites {
+    /// A fresh run over `centroids` for genomes of `genome_len` genes.
+    pub fn new(config: EngineConfig, centroids: Arc<Centroids>, genome_len: usize) -> MapElites {
+        let rng = ChaCha8Rng::seed_from_u64(config.seed);
+        MapElites {
+            config,
+            archive: Archive::new(centroids, genome_len),
+            rng,
+            evaluations: 0,
+            since_dump: 0,
+            generation: 0,
+        }
+    }
+
+    /// The map so far.
+    pub fn archive(&self) -> &Archive {
+        &self.archive
+    }
+
+    /// Evaluations inserted so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+
+    /// Generations inserted so far.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Whether the budget is spent.
+    pub fn is_done(&self) -> bool {
+        self.evaluations >= self.config.budget
+    }
+
+    /// The next generation's genomes (flat): random while the archive is nearly empty, else
+    /// SBX (or the configured operator) children of two uniformly drawn elites.
+    pub fn breed(&mut self) -> Vec<f64> {
+        let g = self.archive.genome_len();
+        let n = self.config.batch_size;
+        let mut genomes = vec![0.0; n * g];
+        let random =
+            self.archive.len() as f64 <= self.config.random_init * self.archive.niches() as f64;
+        if random {
+            genomes.iter_mut().for_each(|v| *v = self.rng.random());
+            return genomes;
+        }
+        let filled = self.archive.filled();
+        for child in genomes.chunks_mut(g) {
+            let a = filled[self.rng.random_range(0..filled.len())] as usize;
+            let b = filled[self.rng.random_range(0..filled.len())] as usize;
+            self.config.variation.apply(
+                self.archive.genome(a),
+                self.archive.genome(b),
+                child,
+                &mut self.rng,
+            );
+        }
+        genomes
+    }
+
+    /// Inserts a generation's results in genome order and counts its evaluations.
+    pub fn insert(&mut self, genomes: &[f64], results: &Results) -> GenerationReport {
+        let g = self.archive.genome_len();
+        let dim = self.archive.centroids().dim;
+        for (i, genome) in genomes.chunks(g).enumerate() {
+            self.archive.insert(
+                genome,
+                results.performance[i],
+                &results.descriptors[i * dim..(i + 1) * dim],
+            );
+        }
+        let n = (genomes.len() / g) as u64;
+        self.evaluations += n;
+        self.since_dump += n;
+        self.generation += 1;
+        let dump_due = self.since_dump >= self.config.dump_period;
+        if dump_due {
+            self.since_dump = 0;
+        }
+        GenerationReport {
+            generation: self.generation,
+            evaluations: self.evaluations,
+            stats: self.archive.stats(),
+            dump_due,
+        }
+    }
+
+    /// Runs generations with `evaluator` until the budget is spent, reporting each one.
+    pub fn run(
+        &mut self,
+        evaluator: &dyn Evaluator,
+        report: &mut dyn FnMut(&MapElites, &GenerationReport),
+    ) {
+        while !self.is_done() {
+            let genomes = self.breed();
+            let results = evaluator.evaluate(&genomes);
+            let r = self.insert(&genomes, &results);
+            report(self, &r);
+        }
+    }
+
+    /// The whole state (counters, generator, archive) as bytes, checksummed.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        out.extend_from_slice(STATE_MAGIC);
+        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+        for v in [self.evaluations, self.since_dump, self.generation] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(&self.rng.get_seed());
+        out.extend_from_slice(&self.rng.get_stream().to_le_bytes());
+        out.extend_from_slice(&self.rng.get_word_pos().to_le_bytes());
+        out.extend_from_slice(&self.archive.to_binary());
+        let checksum = Fnv1a::of(&out);
+        out.extend_from_slice(&checksum.to_le_bytes());
+        out
+    }
+
+    /// Restores a state saved by [`MapElites::to_bytes`] under `config`.
+    pub fn from_bytes(config: EngineConfig, bytes: &[u8]) -> Result<MapElites, StateError> {
+        let header = STATE_MAGIC.len() + 4 + 24 + 32 + 8 + 16;
+        if bytes.len() < header + 8 || &bytes[..STATE_MAGIC.len()] != STATE_MAGIC {
+            return Err(StateError::Corrupt);
+        }
+        let (body, tail) = bytes.split_at(bytes.len() - 8);
+        if Fnv1a::of(body).to_le_bytes() != tail {
+            return Err(StateError::Corrupt);
+        }
+        let at = STATE_MAGIC.len();
+        let version = u32::from_le_bytes(body[at..at + 4].try_into().expect("4 bytes"));
+        if version != STATE_VERSION {
+            return Err(StateError::Version(version));
+        }
+        let u64_at = |i: usize| u64::from_le_bytes(body[i..i + 8].try_into().expect("8 bytes"));
+        let (evaluations, since_dump, generation) =
+            (u64_at(at + 4), u64_at(at + 12), u64_at(at + 20));
+        let seed: [u8; 32] = body[at + 28..at + 60].try_into().expect("32 bytes");
+        let stream = u64_at(at + 60);
+        let word_pos = u128::from_le_bytes(body[at + 68..at + 84].try_into().expect("16 bytes"));
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(stream);
+        rng.set_word_pos(word_pos);
+        let archive = Archive::from_binary(&body[header..], "engine state")?;
+        Ok(MapElites {
+            config,
+            archive,
+            rng,
+            evaluations,
+            since_dump,
+            generation,
+        })
+    }
+}
+
+const STATE_MAGIC: &[u8; 8] = b"GMENGINE";
+const STATE_VERSION: u32 = 1;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cvt::CvtParams;
+    use crate::tasks::Rastrigin;
+
+    fn centroids(k: usize, dim: usize) -> Arc<Centroids> {
+        Arc::new(Centroids::compute(
+            CvtParams {
+                k,
+                dim,
+                samples: k * 20,
+                seed: 5,
+            },
+            2,
+            &mut |_| {},
+        ))
+    }
+
+    fn small_config() -> EngineConfig {
+        EngineConfig {
+            batch_size: 50,
+            budget: 2_000,
+            dump_period: 700,
+            seed: 11,
+            ..EngineConfig::default()
+        }
+    }
+
+    #[test]
+    fn the_papers_budget_ends_at_40_001_430_evaluations() {
+        let config = EngineConfig::default();
+        assert_eq!(config.total_evaluations(), 40_001_430);
+        assert_eq!(config.total_evaluations() / 2390, 16_737);
+    }
+
+    #[test]
+    fn a_run_counts_its_budget_and_logs_every_generation() {
+        let task = Rastrigin {
+            genome_len: 8,
+            descriptor_dim: 2,
+        };
+        let mut engine = MapElites::new(
+            EngineConfig {
+                budget: 1_990,
+                ..small_config()
+            },
+            centroids(100, 2),
+            8,
+        );
+        let mut lines = Vec::new();
+        let mut dumps = Vec::new();
+        engine.run(&task, &mut |_, r| {
+            lines.push(r.log_line());
+            if r.dump_due {
+                dumps.push(r.evaluations);
+            }
+        });
+        assert_eq!(engine.evaluations(), 2_000);
+        assert_eq!(lines.len(), 40);
+        assert!(lines[0].starts_with("50 "), "{}", lines[0]);
+        assert_eq!(lines[0].split(' ').count(), 7);
+        assert_eq!(dumps, vec![700, 1400]);
+    }
+
+    #[test]
+    fn random_genomes_until_one_percent_then_offspring_of_elites() {
+        let task = Rastrigin {
+            genome_len: 4,
+            descriptor_dim: 2,
+        };
+        let mut engine = MapElites::new(
+            EngineConfig {
+                random_init: 0.5,
+                ..small_config()
+            },
+            centroids(20, 2),
+            4,
+        );
+        let first = engine.breed();
+        engine.insert(&first, &task.evaluate(&first));
+        assert!(
+            engine.archive().len() > 10,
+            "50 random genomes fill over half of 20 niches"
+        );
+        let children = engine.breed();
+        // SBX children lie, gene by gene, within reach of some elite genes: with eta = 10 most
+        // genes stay close to a parent. Random genomes would not.
+        let genes: Vec<f64> = engine.archive().elites().flat_map(|e| e.genome).collect();
+        let close = children
+            .iter()
+            .filter(|c| genes.iter().any(|g| (*c - g).abs() < 0.02))
+            .count();
+        assert!(
+            close as f64 > 0.9 * children.len() as f64,
+            "{close} of {}",
+            children.len()
+        );
+    }
+
+    #[test]
+    fn same_seed_same_run() {
+        let task = Rastrigin {
+            genome_len: 6,
+            descriptor_dim: 2,
+        };
+        let c = centroids(64, 2);
+        let run = |seed| {
+            let mut e = MapElites::new(
+                EngineConfig {
+                    seed,
+                    ..small_config()
+                },
+                c.clone(),
+                6,
+            );
+            e.run(&task, &mut |_, _| {});
+            e.archive().to_text()
+        };
+        assert_eq!(run(3), run(3));
+        assert_ne!(run(3), run(4));
+    }
+
+    #[test]
+    fn stop_restore_continue_equals_an_uninterrupted_run() {
+        let task = Rastrigin {
+            genome_len: 6,
+            descriptor_dim: 2,
+        };
+        let c = centroids(64, 2);
+        let config = EngineConfig {
+            variation: Variation::ISO_LINE_DD,
+            ..small_config()
+        };
+        let mut straight = MapElites::new(config.clone(), c.clone(), 6);
+        straight.run(&task, &mut |_, _| {});
+
+        for stop_after in [1, 7, 23] {
+            let mut first = MapElites::new(config.clone(), c.clone(), 6);
+            while first.generation() < stop_after {
+                let g = first.breed();
+                first.insert(&g, &task.evaluate(&g));
+            }
+            let saved = first.to_bytes();
+            drop(first);
+            let mut resumed = MapElites::from_bytes(config.clone(), &saved).unwrap();
+            resumed.run(&task, &mut |_, _| {});
+            assert_eq!(
+                resumed.archive().to_binary(),
+                straight.archive().to_binary(),
+                "stopped after {stop_after}"
+            );
+            assert_eq!(resumed.evaluations(), straight.evaluations());
+        }
+    }
+
+    #[test]
+    fn a_corrupt_state_is_refused() {
+        let mut e = MapElites::new(small_config(), centroids(16, 2), 3);
+        let g = e.breed();
+        e.insert(
+            &g,
+            &Rastrigin {
+                genome_len: 3,
+                descriptor_dim: 2,
+            }
+            .evaluate(&g),
+        );
+        let mut bytes = e.to_bytes();
+        let last = bytes.len() - 20;
+        bytes[last] ^= 0x40;
+        assert!(matches!(
+            MapElites::from_bytes(small_config(), &bytes),
+            Err(StateError::Corrupt)
+        ));
+    }
+}

@@ -1,0 +1,197 @@
+//! Variation operators that turn parents into a child genome in [0, 1]^n: bounded SBX (the
+//! paper's operator), Iso+LineDD, and polynomial mutation. Chosen by configuration.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// A variation operator and its parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "operator", rename_all = "kebab-case")]
+pub enum Variation {
+    /// Bounded simulated binary crossover of two parents, applied to every gene, no mutation.
+    Sbx { eta: f64 },
+    /// Gaussian noise plus a step along the line between two parents (Vassiliades & Mouret 2018).
+    IsoLineDd { iso_sigma: f64, line_sigma: f64 },
+    /// Bounded polynomial mutation of the first parent.
+    Polynomial { eta_m: f64 },
+}
+
+impl Default for Variation {
+    /// The paper's operator: SBX with distribution index 10.
+    fn default() -> Variation {
+        Variation::Sbx { eta: 10.0 }
+    }
+}
+
+impl Variation {
+    /// Iso+LineDD with the usual settings (0.01, 0.2).
+    pub const ISO_LINE_DD: Variation = Variation::IsoLineDd {
+        iso_sigma: 0.01,
+        line_sigma: 0.2,
+    };
+    /// Polynomial mutation with eta_m = 5.
+    pub const POLYNOMIAL: Variation = Variation::Polynomial { eta_m: 5.0 };
+
+    /// Writes the child of `x` and `y` into `child`.
+    pub fn apply(&self, x: &[f64], y: &[f64], child: &mut [f64], rng: &mut impl Rng) {
+        match *self {
+            Variation::Sbx { eta } => sbx(x, y, eta, child, rng),
+            Variation::IsoLineDd {
+                iso_sigma,
+                line_sigma,
+            } => {
+                let line = line_sigma * standard_normal(rng);
+                for i in 0..x.len() {
+                    let iso = iso_sigma * standard_normal(rng);
+                    child[i] = (x[i] + iso + line * (y[i] - x[i])).clamp(0.0, 1.0);
+                }
+            }
+            Variation::Polynomial { eta_m } => {
+                let power = 1.0 / (eta_m + 1.0);
+                for i in 0..x.len() {
+                    let r: f64 = rng.random();
+                    let delta = if r < 0.5 {
+                        (2.0 * r).powf(power) - 1.0
+                    } else {
+                        1.0 - (2.0 * (1.0 - r)).powf(power)
+                    };
+                    child[i] = (x[i] + delta).clamp(0.0, 1.0);
+                }
+            }
+        }
+    }
+}
+
+/// Bounded SBX on [0, 1]: per gene, parents closer than 1e-15 pass gene 1 on; otherwise one
+/// uniform number spreads the two children c1 <= c2 about the parents, each bounded by its side of
+/// the range, and a second picks c2 with probability 0.5 (else c1).
+fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
+    let exponent = 1.0 / (eta + 1.0);
+    let spread = |u: f64, beta: f64| {
+        let alpha = 2.0 - beta.powf(-(eta + 1.0));
+        if u <= 1.0 / alpha {
+            (u * alpha).powf(exponent)
+        } else {
+            (1.0 / (2.0 - u * alpha)).powf(exponent)
+        }
+    };
+    for i in 0..x.len() {
+        let u: f64 = rng.random();
+        let pick: f64 = rng.random();
+        if (x[i] - y[i]).abs() <= 1e-15 {
+            child[i] = x[i];
+            continue;
+        }
+        let (lo, hi) = if x[i] < y[i] {
+            (x[i], y[i])
+        } else {
+            (y[i], x[i])
+        };
+        let gap = hi - lo;
+        let c1 = 0.5 * (lo + hi - spread(u, 1.0 + 2.0 * lo / gap) * gap);
+        let c2 = 0.5 * (lo + hi + spread(u, 1.0 + 2.0 * (1.0 - hi) / gap) * gap);
+        child[i] = if pick <= 0.5 { c2 } else { c1 }.clamp(0.0, 1.0);
+    }
+}
+
+/// A standard normal draw by the Box-Muller transform (deterministic given the generator).
+pub fn standard_normal(rng: &mut impl Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]: the logarithm stays finite
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    proptest! {
+        #[test]
+        fn every_operator_stays_inside_the_unit_cube(
+            x in prop::array::uniform8(0.0f64..=1.0), y in prop::array::uniform8(0.0f64..=1.0), seed in any::<u64>()
+        ) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for op in [Variation::default(), Variation::ISO_LINE_DD, Variation::POLYNOMIAL] {
+                let mut child = [0.0; 8];
+                op.apply(&x, &y, &mut child, &mut rng);
+                prop_assert!(child.iter().all(|c| (0.0..=1.0).contains(c)), "{:?}: {:?}", op, child);
+            }
+        }
+    }
+
+    #[test]
+    fn sbx_copies_genes_the_parents_share() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (x, y) = ([0.3, 0.7, 0.2], [0.3, 0.1, 0.2 + 1e-16]);
+        let mut child = [0.0; 3];
+        Variation::default().apply(&x, &y, &mut child, &mut rng);
+        assert_eq!((child[0], child[2]), (0.3, 0.2));
+    }
+
+    #[test]
+    fn sbx_matches_the_operators_known_statistics() {
+        // Far from the bounds SBX is symmetric about the parents' mid-point, and the spread
+        // factor beta_q = |c2 - c1| / |x - y| has P(beta_q <= 1) = 1/2 (its distribution is
+        // 0.5 (eta + 1) beta^eta on [0, 1]): half the children land between the parents.
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let (x, y) = ([0.45], [0.55]);
+        let n = 200_000;
+        let (mut sum, mut inside, mut central) = (0.0, 0, 0);
+        let mut child = [0.0];
+        for _ in 0..n {
+            Variation::default().apply(&x, &y, &mut child, &mut rng);
+            sum += child[0];
+            inside += (0.45..=0.55).contains(&child[0]) as usize;
+            central += ((child[0] - 0.5).abs() <= 0.045) as usize;
+        }
+        let mean = sum / n as f64;
+        assert!((mean - 0.5).abs() < 1e-3, "mean {mean}");
+        let share = inside as f64 / n as f64;
+        assert!(
+            (share - 0.5).abs() < 0.01,
+            "share between the parents {share}"
+        );
+        // P(beta_q <= b) = 0.5 b^(eta + 1) for b <= 1: with b = 0.9, 0.5 * 0.9^11 = 0.1569.
+        let central = central as f64 / n as f64;
+        assert!(
+            (central - 0.5 * 0.9f64.powi(11)).abs() < 0.005,
+            "central share {central}"
+        );
+    }
+
+    #[test]
+    fn sbx_respects_the_bounds_near_an_edge() {
+        // Parents 0.01 and 0.2: the lower child falls below 0.01 when u > 1/alpha, with
+        // alpha = 2 - beta^-(eta+1), beta = 1 + 2 * 0.01 / 0.19; it is picked half the time.
+        let beta: f64 = 1.0 + 2.0 * 0.01 / 0.19;
+        let expected = 0.5 * (1.0 - 1.0 / (2.0 - beta.powf(-11.0)));
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut child = [0.0];
+        let (n, mut below) = (100_000, 0);
+        for _ in 0..n {
+            Variation::default().apply(&[0.01], &[0.2], &mut child, &mut rng);
+            assert!(child[0] >= 0.0);
+            below += (child[0] < 0.01) as usize;
+        }
+        let share = below as f64 / n as f64;
+        assert!(
+            (share - expected).abs() < 0.005,
+            "share {share}, expected {expected}"
+        );
+    }
+
+    #[test]
+    fn box_muller_is_standard_normal() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let draws: Vec<f64> = (0..200_000).map(|_| standard_normal(&mut rng)).collect();
+        let mean = draws.iter().sum::<f64>() / draws.len() as f64;
+        let var = draws.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / draws.len() as f64;
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.01,
+            "{mean} {var}"
+        );
+    }
+}
