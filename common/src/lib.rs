@@ -12,6 +12,7 @@ pub mod gaits;
 pub mod genome;
 pub mod hash;
 pub mod kinematics;
+pub mod quality;
 pub mod robot;
 pub mod sim;
 pub mod tasks;

@@ -1,0 +1,166 @@
+//! What a map-building run is: the task, the CVT, the engine and the simulation settings.
+//! Presets give the paper's 20k and 40k maps and a quick map that builds in minutes; a TOML file
+//! and flags override them, and the run directory keeps the config as used.
+
+use anyhow::{bail, Context, Result};
+use gaitmap_common::cvt::CvtParams;
+use gaitmap_common::engine::EngineConfig;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Task {
+    /// The simulated hexapod (32 genes, 6-D duty-factor descriptor).
+    Hexapod,
+    /// Rastrigin, instant (for trying the machinery).
+    Rastrigin,
+    /// A 10-joint planar arm, instant, 2-D descriptor.
+    Arm,
+}
+
+/// A named starting point for a run's settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// 1,000 niches and 3,000 evaluations in batches of 100: minutes on a laptop.
+    Quick,
+    /// The paper's 20,000-niche map: 40 M evaluations in batches of 2,390.
+    Paper20k,
+    /// The paper's 40,000-niche map.
+    Paper40k,
+}
+
+/// The whole configuration of a run, as written to `config.toml` in its directory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    pub task: Task,
+    /// Niches (CVT centroids).
+    pub niches: usize,
+    /// Uniform samples the CVT is computed from.
+    pub cvt_samples: usize,
+    /// Seed of the CVT's samples and seeding.
+    pub cvt_seed: u64,
+    /// Seconds of simulated walking per evaluation (hexapod only).
+    pub duration: f64,
+    pub engine: EngineConfig,
+}
+
+impl RunConfig {
+    /// The settings of a preset.
+    pub fn preset(preset: Preset) -> RunConfig {
+        let paper = |niches| RunConfig {
+            task: Task::Hexapod,
+            niches,
+            cvt_samples: 1_000_000,
+            cvt_seed: 1,
+            duration: 5.0,
+            engine: EngineConfig::default(),
+        };
+        match preset {
+            Preset::Quick => RunConfig {
+                niches: 1_000,
+                cvt_samples: 50_000,
+                engine: EngineConfig {
+                    batch_size: 100,
+                    budget: 3_000,
+                    dump_period: 1_000,
+                    ..EngineConfig::default()
+                },
+                ..paper(1_000)
+            },
+            Preset::Paper20k => paper(20_000),
+            Preset::Paper40k => paper(40_000),
+        }
+    }
+
+    /// Reads a TOML config file.
+    pub fn load(path: &Path) -> Result<RunConfig> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the config {}", path.display()))?;
+        let config: RunConfig = toml::from_str(&text)
+            .with_context(|| format!("the config {} is invalid", path.display()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The config as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a run config always serialises")
+    }
+
+    /// Checks the settings together, with one line naming what is wrong.
+    pub fn validate(&self) -> Result<()> {
+        if self.niches < 2 {
+            bail!("niches is {}: a map needs at least 2", self.niches);
+        }
+        if self.cvt_samples < self.niches {
+            bail!(
+                "cvt_samples ({}) must be at least niches ({})",
+                self.cvt_samples,
+                self.niches
+            );
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            bail!(
+                "duration is {}: it must be a positive number of seconds",
+                self.duration
+            );
+        }
+        self.engine.validate().map_err(anyhow::Error::msg)
+    }
+
+    /// Descriptor dimension of the task.
+    pub fn descriptor_dim(&self) -> usize {
+        match self.task {
+            Task::Hexapod => 6,
+            Task::Rastrigin => 6,
+            Task::Arm => 2,
+        }
+    }
+
+    /// The CVT this run uses.
+    pub fn cvt(&self) -> CvtParams {
+        CvtParams {
+            k: self.niches,
+            dim: self.descriptor_dim(),
+            samples: self.cvt_samples,
+            seed: self.cvt_seed,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_round_trip_through_toml() {
+        for preset in [Preset::Quick, Preset::Paper20k, Preset::Paper40k] {
+            let config = RunConfig::preset(preset);
+            config.validate().unwrap();
+            let back: RunConfig = toml::from_str(&config.to_toml()).unwrap();
+            assert_eq!(back, config);
+        }
+        assert_eq!(
+            RunConfig::preset(Preset::Paper40k)
+                .engine
+                .total_evaluations(),
+            40_001_430
+        );
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let mut c = RunConfig::preset(Preset::Quick);
+        c.cvt_samples = 10;
+        assert_eq!(
+            c.validate().unwrap_err().to_string(),
+            "cvt_samples (10) must be at least niches (1000)"
+        );
+        let err = toml::from_str::<RunConfig>("task = \"hexapod\"\nniches = 10\nbogus = 1\n")
+            .unwrap_err();
+        assert!(err.to_string().contains("bogus"), "{err}");
+    }
+}

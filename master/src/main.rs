@@ -1,0 +1,324 @@
+//! gaitmap-master: builds behaviour-performance maps. `run` builds one locally on all cores;
+//! `cvt` computes centroid files; `quality` and `progress` turn finished maps and logs into CSV.
+
+mod config;
+mod local;
+mod run_dir;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use config::{Preset, RunConfig, Task};
+use gaitmap_common::archive::TextMap;
+use gaitmap_common::cvt::{reference_file_name, Centroids, CvtParams};
+use gaitmap_common::files::write_atomic;
+use gaitmap_common::quality;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "gaitmap-master",
+    version,
+    about = "Build behaviour-performance maps of hexapod gaits with CVT-MAP-Elites"
+)]
+struct Cli {
+    /// Log as JSON lines instead of text.
+    #[arg(long, global = true)]
+    json_logs: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build a map locally on all cores and leave a run directory.
+    #[command(
+        after_help = "Examples:\n  gaitmap-master run                          # the quick preset, into runs/quick-seed1\n  gaitmap-master run --preset paper-20k --seed 3 --out runs/20k-3\n  gaitmap-master run --config my.toml --budget 100000\n  gaitmap-master run --task rastrigin         # instant task, to try the machinery\n\nThe run directory holds config.toml (the settings as used), centroids_{k}_{dim}.dat, log.dat\n(one line per generation: n_evals archive_size max mean median p5 p95), archive_{n}.dat dumps\n(one line per elite: performance, centroid, descriptor, genome) and summary.json."
+    )]
+    Run(RunArgs),
+    /// Compute CVT centroids and write them in the reference format.
+    #[command(
+        after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
+    )]
+    Cvt(CvtArgs),
+    /// Quality metrics of maps of one size (global performance, reliability, precision, coverage) as CSV.
+    #[command(
+        after_help = "Example:\n  gaitmap-master quality --centroids runs/20k-1/centroids_20000_6.dat runs/20k-*/archive_40001430.dat"
+    )]
+    Quality(QualityArgs),
+    /// A map's progress over evaluations (max and mean speed, filled share) from its log.dat, as CSV.
+    #[command(
+        after_help = "Example:\n  gaitmap-master progress --niches 20000 runs/20k-1/log.dat"
+    )]
+    Progress(ProgressArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// Settings to start from.
+    #[arg(long, value_enum, default_value = "quick")]
+    preset: Preset,
+    /// A TOML config file (as written to a run directory's config.toml); replaces the preset.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// The run directory (default: runs/<preset>-seed<seed>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// What to evaluate.
+    #[arg(long, value_enum)]
+    task: Option<Task>,
+    /// Seed of the run's generator.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of niches.
+    #[arg(long)]
+    niches: Option<usize>,
+    /// Evaluation budget.
+    #[arg(long)]
+    budget: Option<u64>,
+    /// Genomes per generation.
+    #[arg(long)]
+    batch_size: Option<usize>,
+    /// Seconds of walking per evaluation.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
+    #[arg(long)]
+    cvt_cache: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct CvtArgs {
+    #[arg(long)]
+    niches: usize,
+    /// Dimension of the behaviour space.
+    #[arg(long, default_value_t = 6)]
+    dim: usize,
+    /// Uniform samples to compute them from.
+    #[arg(long, default_value_t = 1_000_000)]
+    samples: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output file (default: centroids_{k}_{dim}.dat).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct QualityArgs {
+    /// The centroid file the maps were built on.
+    #[arg(long)]
+    centroids: PathBuf,
+    /// Archive files in the reference text format (one per map).
+    #[arg(required = true)]
+    maps: Vec<PathBuf>,
+    /// Write the CSV here instead of standard output.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct ProgressArgs {
+    /// Niches of the map (for the filled share).
+    #[arg(long)]
+    niches: usize,
+    /// The run's log.dat.
+    log: PathBuf,
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+fn threads(requested: Option<usize>) -> usize {
+    requested
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1)
+}
+
+fn default_cache() -> PathBuf {
+    std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(|| PathBuf::from(".cache"))
+        .join("gaitmap")
+}
+
+fn run(args: &RunArgs) -> Result<()> {
+    let mut config = match &args.config {
+        Some(path) => RunConfig::load(path)?,
+        None => RunConfig::preset(args.preset),
+    };
+    if let Some(task) = args.task {
+        config.task = task;
+    }
+    if let Some(seed) = args.seed {
+        config.engine.seed = seed;
+    }
+    if let Some(niches) = args.niches {
+        config.niches = niches;
+        config.cvt_samples = config.cvt_samples.max(niches * 20);
+    }
+    if let Some(budget) = args.budget {
+        config.engine.budget = budget;
+    }
+    if let Some(batch) = args.batch_size {
+        config.engine.batch_size = batch;
+    }
+    if let Some(duration) = args.duration {
+        config.duration = duration;
+    }
+    config.validate()?;
+    let name = args.config.as_ref().map_or_else(
+        || {
+            format!(
+                "{}-seed{}",
+                args.preset
+                    .to_possible_value()
+                    .map_or("run".into(), |v| v.get_name().to_string()),
+                config.engine.seed
+            )
+        },
+        |p| {
+            format!(
+                "{}-seed{}",
+                p.file_stem()
+                    .map_or("run".into(), |s| s.to_string_lossy().into_owned()),
+                config.engine.seed
+            )
+        },
+    );
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(name));
+    let cache = args.cvt_cache.clone().unwrap_or_else(default_cache);
+    let summary = local::run(&config, &out, &cache, threads(args.threads))?;
+    println!("map built in {}", out.display());
+    let best = summary["max_performance"].as_f64().unwrap_or(f64::NAN);
+    let best = match config.task {
+        Task::Hexapod => format!(
+            "best {best:.3} m in {} s ({:.3} m/s)",
+            config.duration,
+            best / config.duration
+        ),
+        _ => format!("best performance {best:.3}"),
+    };
+    println!(
+        "  {} evaluations in {:.1} s ({:.1}/s); {} of {} niches filled; {best}; QD-score {:.2}",
+        summary["evaluations"],
+        summary["wall_seconds"].as_f64().unwrap_or(0.0),
+        summary["evaluations_per_second"].as_f64().unwrap_or(0.0),
+        summary["elites"],
+        summary["niches"],
+        summary["qd_score"].as_f64().unwrap_or(0.0),
+    );
+    println!(
+        "  files: config.toml, {}, log.dat, archive_*.dat, summary.json",
+        reference_file_name(config.niches, config.descriptor_dim())
+    );
+    Ok(())
+}
+
+fn cvt(args: &CvtArgs) -> Result<()> {
+    if args.niches < 1 || args.samples < args.niches {
+        anyhow::bail!(
+            "--samples ({}) must be at least --niches ({}), and --niches at least 1",
+            args.samples,
+            args.niches
+        );
+    }
+    let params = CvtParams {
+        k: args.niches,
+        dim: args.dim,
+        samples: args.samples,
+        seed: args.seed,
+    };
+    let started = std::time::Instant::now();
+    let reporter = local::CvtReporter::new(params.k);
+    let centroids = Centroids::compute(params, threads(args.threads), &mut |p| reporter.report(p));
+    reporter.finish();
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(reference_file_name(args.niches, args.dim)));
+    centroids
+        .save(&out)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    println!(
+        "{} centroids in {} dimensions written to {} ({:.1} s)",
+        centroids.len(),
+        args.dim,
+        out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn write_or_print(output: &Option<PathBuf>, text: &str) -> Result<()> {
+    match output {
+        Some(path) => write_atomic(path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+fn quality_cmd(args: &QualityArgs) -> Result<()> {
+    let centroids = std::sync::Arc::new(Centroids::load(&args.centroids)?);
+    let mut names = Vec::new();
+    let mut maps = Vec::new();
+    for path in &args.maps {
+        let map = TextMap::load(path, centroids.dim)?;
+        maps.push(quality::niche_performances(
+            &map.into_archive(centroids.clone()),
+        ));
+        names.push(path.display().to_string());
+    }
+    let q = quality::map_quality(&maps).map_err(anyhow::Error::msg)?;
+    write_or_print(&args.output, &quality::quality_csv(&names, &q))
+}
+
+fn progress_cmd(args: &ProgressArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&args.log)
+        .with_context(|| format!("cannot read the log {}", args.log.display()))?;
+    let log =
+        quality::parse_log(&text, &args.log.display().to_string()).map_err(anyhow::Error::msg)?;
+    write_or_print(&args.output, &quality::progress_csv(&log, args.niches))
+}
+
+fn init_tracing(json: bool) {
+    let filter =
+        tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    if json {
+        builder.json().init();
+    } else {
+        builder.init();
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_tracing(cli.json_logs);
+    let result = match &cli.command {
+        Command::Run(args) => run(args),
+        Command::Cvt(args) => cvt(args),
+        Command::Quality(args) => quality_cmd(args),
+        Command::Progress(args) => progress_cmd(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
