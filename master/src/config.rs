@@ -23,7 +23,8 @@ pub enum Task {
 /// A named starting point for a run's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
-    /// 1,000 niches and 3,000 evaluations in batches of 100: minutes on a laptop.
+    /// 1,000 niches and 25,000 evaluations in batches of 200: a few minutes on a laptop (most
+    /// random genomes are infeasible or collide at once, so the random phase is cheap).
     Quick,
     /// The paper's 20,000-niche map: 40 M evaluations in batches of 2,390.
     Paper20k,
@@ -63,9 +64,9 @@ impl RunConfig {
                 niches: 1_000,
                 cvt_samples: 50_000,
                 engine: EngineConfig {
-                    batch_size: 100,
-                    budget: 3_000,
-                    dump_period: 1_000,
+                    batch_size: 200,
+                    budget: 25_000,
+                    dump_period: 5_000,
                     ..EngineConfig::default()
                 },
                 ..paper(1_000)
