@@ -195,7 +195,8 @@ impl Archive {
             .map(|&n| self.elite(n as usize).expect("filled niches hold an elite"))
     }
 
-    /// Performance statistics; percentiles interpolate linearly as numpy's do.
+    /// Performance statistics; percentiles interpolate linearly as numpy's do. Linear time
+    /// (selection, not sorting): the engine computes them every generation.
     pub fn stats(&self) -> ArchiveStats {
         let mut values: Vec<f64> = self
             .filled
@@ -214,15 +215,15 @@ impl Archive {
                 qd_score: 0.0,
             };
         }
-        values.sort_by(f64::total_cmp);
         let sum: f64 = values.iter().sum();
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         ArchiveStats {
             size: values.len(),
-            max: values[values.len() - 1],
+            max,
             mean: sum / values.len() as f64,
-            median: percentile(&values, 50.0),
-            p5: percentile(&values, 5.0),
-            p95: percentile(&values, 95.0),
+            median: select_percentile(&mut values, 50.0),
+            p5: select_percentile(&mut values, 5.0),
+            p95: select_percentile(&mut values, 95.0),
             qd_score: sum,
         }
     }
@@ -481,12 +482,17 @@ impl Reader<'_> {
     }
 }
 
-/// numpy's default percentile (linear interpolation between closest ranks) of sorted values.
-pub fn percentile(sorted: &[f64], q: f64) -> f64 {
-    let rank = q / 100.0 * (sorted.len() - 1) as f64;
+/// numpy's default percentile (linear interpolation between closest ranks), found by selection;
+/// reorders `values`.
+pub fn select_percentile(values: &mut [f64], q: f64) -> f64 {
+    let rank = q / 100.0 * (values.len() - 1) as f64;
     let lo = rank.floor() as usize;
-    let hi = rank.ceil() as usize;
-    sorted[lo] + (sorted[hi] - sorted[lo]) * (rank - lo as f64)
+    let (_, &mut low, above) = values.select_nth_unstable_by(lo, f64::total_cmp);
+    if rank == lo as f64 {
+        return low;
+    }
+    let high = above.iter().copied().fold(f64::INFINITY, f64::min);
+    low + (high - low) * (rank - lo as f64)
 }
 
 #[cfg(test)]

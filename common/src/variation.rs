@@ -64,15 +64,17 @@ impl Variation {
 
 /// Bounded SBX on [0, 1]: per gene, parents closer than 1e-15 pass gene 1 on; otherwise one
 /// uniform number spreads the two children c1 <= c2 about the parents, each bounded by its side of
-/// the range, and a second picks c2 with probability 0.5 (else c1).
+/// the range, and a second picks c2 with probability 0.5 (else c1). Both numbers are drawn for
+/// every gene, so the generator advances the same way whatever the parents.
 fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
     let exponent = 1.0 / (eta + 1.0);
-    let spread = |u: f64, beta: f64| {
-        let alpha = 2.0 - beta.powf(-(eta + 1.0));
-        if u <= 1.0 / alpha {
-            (u * alpha).powf(exponent)
+    // beta^-(eta + 1) is an integer power for the usual integer eta: powi is much cheaper.
+    let integral = (eta + 1.0).fract() == 0.0 && eta + 1.0 <= i32::MAX as f64;
+    let decay = |beta: f64| {
+        if integral {
+            beta.powi(-(eta as i32 + 1))
         } else {
-            (1.0 / (2.0 - u * alpha)).powf(exponent)
+            beta.powf(-(eta + 1.0))
         }
     };
     for i in 0..x.len() {
@@ -88,9 +90,25 @@ fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
             (y[i], x[i])
         };
         let gap = hi - lo;
-        let c1 = 0.5 * (lo + hi - spread(u, 1.0 + 2.0 * lo / gap) * gap);
-        let c2 = 0.5 * (lo + hi + spread(u, 1.0 + 2.0 * (1.0 - hi) / gap) * gap);
-        child[i] = if pick <= 0.5 { c2 } else { c1 }.clamp(0.0, 1.0);
+        // Only the child that is picked is computed: c2 (above) with probability 0.5, else c1.
+        let upper = pick <= 0.5;
+        let beta = if upper {
+            1.0 + 2.0 * (1.0 - hi) / gap
+        } else {
+            1.0 + 2.0 * lo / gap
+        };
+        let alpha = 2.0 - decay(beta);
+        let spread = if u <= 1.0 / alpha {
+            (u * alpha).powf(exponent)
+        } else {
+            (1.0 / (2.0 - u * alpha)).powf(exponent)
+        };
+        let c = if upper {
+            0.5 * (lo + hi + spread * gap)
+        } else {
+            0.5 * (lo + hi - spread * gap)
+        };
+        child[i] = c.clamp(0.0, 1.0);
     }
 }
 

@@ -8,6 +8,8 @@ pub struct KdTree {
     points: Vec<f64>,
     /// Point indices, permuted so every node covers a contiguous range.
     order: Vec<u32>,
+    /// The points in `order`, so a leaf scans contiguous memory.
+    ordered: Vec<f64>,
     nodes: Vec<Node>,
 }
 
@@ -25,7 +27,7 @@ enum Node {
     },
 }
 
-const LEAF_SIZE: usize = 8;
+const LEAF_SIZE: usize = 16;
 
 impl KdTree {
     /// Builds the tree over `points` (a flat array of `points.len() / dim` points).
@@ -39,11 +41,17 @@ impl KdTree {
             dim,
             points,
             order: (0..n as u32).collect(),
+            ordered: Vec::new(),
             nodes: Vec::new(),
         };
         if n > 0 {
             tree.build(0, n);
         }
+        tree.ordered = tree
+            .order
+            .iter()
+            .flat_map(|&i| tree.point(i as usize).to_vec())
+            .collect();
         tree
     }
 
@@ -110,66 +118,61 @@ impl KdTree {
 
     /// Index of the point nearest to `query` (ties go to the lower index), and its squared distance.
     pub fn nearest(&self, query: &[f64]) -> (usize, f64) {
-        debug_assert_eq!(query.len(), self.dim);
-        let mut best = (usize::MAX, f64::INFINITY);
-        if !self.nodes.is_empty() {
-            self.search(0, query, &mut best);
-        }
-        best
+        let mut best = [(usize::MAX, f64::INFINITY); 1];
+        self.descend(query, &mut best);
+        best[0]
     }
 
     /// The nearest point's index, its squared distance, and the second-nearest squared distance
     /// (infinite when the tree holds one point).
     pub fn nearest_two(&self, query: &[f64]) -> (usize, f64, f64) {
         let mut best = [(usize::MAX, f64::INFINITY); 2];
-        if !self.nodes.is_empty() {
-            self.search_two(0, query, &mut best);
-        }
+        self.descend(query, &mut best);
         (best[0].0, best[0].1, best[1].1)
     }
 
-    fn search_two(&self, node: u32, query: &[f64], best: &mut [(usize, f64); 2]) {
-        match self.nodes[node as usize] {
-            Node::Leaf { start, end } => {
-                for &i in &self.order[start as usize..end as usize] {
-                    let d = squared_distance(self.point(i as usize), query);
-                    let i = i as usize;
-                    if d < best[0].1 || (d == best[0].1 && i < best[0].0) {
-                        best[1] = best[0];
-                        best[0] = (i, d);
-                    } else if d < best[1].1 {
-                        best[1] = (i, d);
-                    }
-                }
-            }
-            Node::Split {
-                axis,
-                value,
-                left,
-                right,
-            } => {
-                let diff = query[axis as usize] - value;
-                let (near, far) = if diff < 0.0 {
-                    (left, right)
-                } else {
-                    (right, left)
-                };
-                self.search_two(near, query, best);
-                if diff * diff <= best[1].1 {
-                    self.search_two(far, query, best);
-                }
-            }
+    fn descend<const N: usize>(&self, query: &[f64], best: &mut [(usize, f64); N]) {
+        debug_assert_eq!(query.len(), self.dim);
+        if self.nodes.is_empty() {
+            return;
+        }
+        // Per-axis offset of the query from the current cell, for the incremental lower bound
+        // on the distance to a cell (Arya & Mount): far cells are pruned on their whole box.
+        let mut offset = [0.0f64; MAX_DIM];
+        if self.dim <= MAX_DIM {
+            self.search(0, query, best, 0.0, &mut offset);
+        } else {
+            let mut offset = vec![0.0; self.dim];
+            self.search(0, query, best, 0.0, &mut offset);
         }
     }
 
-    fn search(&self, node: u32, query: &[f64], best: &mut (usize, f64)) {
+    /// Keeps the N nearest points seen so far, sorted, in `best`.
+    fn search<const N: usize>(
+        &self,
+        node: u32,
+        query: &[f64],
+        best: &mut [(usize, f64); N],
+        bound: f64,
+        offset: &mut [f64],
+    ) {
         match self.nodes[node as usize] {
             Node::Leaf { start, end } => {
-                for &i in &self.order[start as usize..end as usize] {
-                    let d = squared_distance(self.point(i as usize), query);
+                let (start, end) = (start as usize, end as usize);
+                let points = self.ordered[start * self.dim..end * self.dim].chunks_exact(self.dim);
+                for (&i, point) in self.order[start..end].iter().zip(points) {
                     let i = i as usize;
-                    if d < best.1 || (d == best.1 && i < best.0) {
-                        *best = (i, d);
+                    let d = squared_distance(point, query);
+                    let last = &best[N - 1];
+                    if d < last.1 || (d == last.1 && i < last.0) {
+                        let mut at = N - 1;
+                        while at > 0
+                            && (d < best[at - 1].1 || (d == best[at - 1].1 && i < best[at - 1].0))
+                        {
+                            best[at] = best[at - 1];
+                            at -= 1;
+                        }
+                        best[at] = (i, d);
                     }
                 }
             }
@@ -179,20 +182,28 @@ impl KdTree {
                 left,
                 right,
             } => {
-                let diff = query[axis as usize] - value;
+                let axis = axis as usize;
+                let diff = query[axis] - value;
                 let (near, far) = if diff < 0.0 {
                     (left, right)
                 } else {
                     (right, left)
                 };
-                self.search(near, query, best);
-                if diff * diff <= best.1 {
-                    self.search(far, query, best);
+                self.search(near, query, best, bound, offset);
+                let old = offset[axis];
+                let far_bound = bound - old * old + diff * diff;
+                if far_bound <= best[N - 1].1 {
+                    offset[axis] = diff;
+                    self.search(far, query, best, far_bound, offset);
+                    offset[axis] = old;
                 }
             }
         }
     }
 }
+
+/// Dimensions handled without allocating per query.
+const MAX_DIM: usize = 16;
 
 /// Squared Euclidean distance.
 pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
