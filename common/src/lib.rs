@@ -6,6 +6,7 @@ pub mod archive;
 pub mod controller;
 pub mod cvt;
 pub mod damage;
+pub mod dispatch;
 pub mod engine;
 pub mod files;
 pub mod gaits;
