@@ -3,11 +3,86 @@
 
 use crate::engine::{Evaluator, Results};
 use crate::genome::{Genome, GENOME_LEN};
-use crate::robot::LEG_COUNT;
-use crate::sim::{Mode, Simulator};
+use crate::robot::{ModelError, LEG_COUNT};
+use crate::sim::{Mode, SimSettings, Simulator};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
+
+/// What a map-building run evaluates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Task {
+    /// The simulated hexapod (32 genes, 6-D duty-factor descriptor).
+    Hexapod,
+    /// Rastrigin over 32 genes with a 6-D descriptor, instant.
+    Rastrigin,
+    /// A 10-joint planar arm with a 2-D descriptor, instant.
+    Arm,
+}
+
+impl Task {
+    /// Every task.
+    pub const ALL: [Task; 3] = [Task::Hexapod, Task::Rastrigin, Task::Arm];
+
+    /// The name used in configs, flags and the protocol.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::Hexapod => "hexapod",
+            Task::Rastrigin => "rastrigin",
+            Task::Arm => "arm",
+        }
+    }
+
+    /// Genes per genome.
+    pub fn genome_len(self) -> usize {
+        match self {
+            Task::Hexapod | Task::Rastrigin => GENOME_LEN,
+            Task::Arm => 10,
+        }
+    }
+
+    /// Values per descriptor.
+    pub fn descriptor_dim(self) -> usize {
+        match self {
+            Task::Hexapod | Task::Rastrigin => LEG_COUNT,
+            Task::Arm => 2,
+        }
+    }
+
+    /// The task's evaluator on `threads` threads; `duration` is the hexapod's walking time, s.
+    pub fn evaluator(
+        self,
+        duration: f64,
+        threads: usize,
+    ) -> Result<Box<dyn Evaluator + Send>, ModelError> {
+        Ok(match self {
+            Task::Hexapod => {
+                let simulator = Simulator::new(SimSettings {
+                    duration,
+                    ..SimSettings::default()
+                })?;
+                Box::new(LocalSimulator { simulator, threads })
+            }
+            Task::Rastrigin => Box::new(Rastrigin {
+                genome_len: GENOME_LEN,
+                descriptor_dim: LEG_COUNT,
+            }),
+            Task::Arm => Box::new(PlanarArm { joints: 10 }),
+        })
+    }
+}
+
+impl std::str::FromStr for Task {
+    type Err = String;
+    fn from_str(name: &str) -> Result<Task, String> {
+        Task::ALL
+            .into_iter()
+            .find(|t| t.name() == name)
+            .ok_or_else(|| format!("unknown task {name:?}: the tasks are hexapod, rastrigin, arm"))
+    }
+}
 
 /// Rastrigin on [-5.12, 5.12]^n (genes scaled from [0, 1]), negated so higher is better
 /// (maximum 0 at the centre); the descriptor is the first `descriptor_dim` genes.

@@ -5,20 +5,9 @@
 use anyhow::{bail, Context, Result};
 use gaitmap_common::cvt::CvtParams;
 use gaitmap_common::engine::EngineConfig;
+pub use gaitmap_common::tasks::Task;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// What is evaluated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Task {
-    /// The simulated hexapod (32 genes, 6-D duty-factor descriptor).
-    Hexapod,
-    /// Rastrigin, instant (for trying the machinery).
-    Rastrigin,
-    /// A 10-joint planar arm, instant, 2-D descriptor.
-    Arm,
-}
 
 /// A named starting point for a run's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -114,11 +103,7 @@ impl RunConfig {
 
     /// Descriptor dimension of the task.
     pub fn descriptor_dim(&self) -> usize {
-        match self.task {
-            Task::Hexapod => 6,
-            Task::Rastrigin => 6,
-            Task::Arm => 2,
-        }
+        self.task.descriptor_dim()
     }
 
     /// The CVT this run uses.

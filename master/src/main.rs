@@ -2,8 +2,11 @@
 //! `cvt` computes centroid files; `quality` and `progress` turn finished maps and logs into CSV.
 
 mod config;
+mod coordinator;
 mod local;
 mod run_dir;
+mod server;
+mod service;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -64,8 +67,8 @@ struct RunArgs {
     /// The run directory (default: runs/<preset>-seed<seed>).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// What to evaluate.
-    #[arg(long, value_enum)]
+    /// What to evaluate: hexapod, rastrigin (instant) or arm (instant).
+    #[arg(long)]
     task: Option<Task>,
     /// Seed of the run's generator.
     #[arg(long)]
@@ -82,9 +85,19 @@ struct RunArgs {
     /// Seconds of walking per evaluation.
     #[arg(long)]
     duration: Option<f64>,
-    /// Worker threads (default: all cores).
+    /// Threads for the CVT and the in-process workers (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Serve the evaluation service here so remote gaitmap-worker processes can join
+    /// (e.g. 127.0.0.1:50051). With it, no in-process workers run unless --local-workers says so.
+    #[arg(long)]
+    listen: Option<std::net::SocketAddr>,
+    /// In-process worker threads (default: all cores without --listen, none with it).
+    #[arg(long)]
+    local_workers: Option<usize>,
+    /// Seconds a leased chunk may go without a heartbeat before it is sent to another worker.
+    #[arg(long, default_value_t = 60.0, value_parser = positive_seconds)]
+    lease_seconds: f64,
     /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
     #[arg(long)]
     cvt_cache: Option<PathBuf>,
@@ -131,6 +144,13 @@ struct ProgressArgs {
     log: PathBuf,
     #[arg(long, short)]
     output: Option<PathBuf>,
+}
+
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(format!("{text:?} is not a positive number of seconds")),
+    }
 }
 
 fn threads(requested: Option<usize>) -> usize {
@@ -196,7 +216,24 @@ fn run(args: &RunArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(name));
     let cache = args.cvt_cache.clone().unwrap_or_else(default_cache);
-    let summary = local::run(&config, &out, &cache, threads(args.threads))?;
+    let threads = threads(args.threads);
+    let local = args
+        .local_workers
+        .unwrap_or(if args.listen.is_some() { 0 } else { threads });
+    if local == 0 && args.listen.is_none() {
+        anyhow::bail!("--local-workers 0 without --listen: nothing would evaluate the genomes");
+    }
+    let summary = local::run(
+        &config,
+        &out,
+        &cache,
+        threads,
+        local::Workers {
+            local,
+            listen: args.listen,
+            lease_time: std::time::Duration::from_secs_f64(args.lease_seconds),
+        },
+    )?;
     println!("map built in {}", out.display());
     let best = summary["max_performance"].as_f64().unwrap_or(f64::NAN);
     let best = match config.task {

@@ -1,0 +1,86 @@
+//! Runs the gRPC services on a tokio runtime of their own, beside the synchronous run loop.
+
+use crate::coordinator::Coordinator;
+use crate::service::EvaluationService;
+use anyhow::{Context, Result};
+use gaitmap_common::tasks::Task;
+use gaitmap_proto::evaluation_server::EvaluationServer;
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::oneshot;
+
+/// Largest message accepted from the network (a lease of 64 chunks of 10 genomes is ~170 kB).
+pub const MAX_MESSAGE_BYTES: usize = 4 * 1024 * 1024;
+
+/// A running server; dropping it without [`Server::shutdown_after`] stops it at once.
+pub struct Server {
+    stop: Option<oneshot::Sender<()>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+/// Starts serving on `addr` (binding before returning, so a taken port is reported here).
+pub fn spawn(
+    addr: SocketAddr,
+    coordinator: Arc<Coordinator>,
+    task: Task,
+    duration: f64,
+) -> Result<Server> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("cannot start the network runtime")?;
+    let listener = runtime
+        .block_on(tokio::net::TcpListener::bind(addr))
+        .with_context(|| format!("cannot listen on {addr}: is another master running there?"))?;
+    let (stop, stopped) = oneshot::channel::<()>();
+    let service = EvaluationServer::new(EvaluationService {
+        coordinator,
+        task,
+        duration,
+    })
+    .max_decoding_message_size(MAX_MESSAGE_BYTES);
+    let thread = std::thread::spawn(move || {
+        runtime.block_on(async move {
+            let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
+            let result = tonic::transport::Server::builder()
+                .add_service(service)
+                .serve_with_incoming_shutdown(incoming, async {
+                    let _ = stopped.await;
+                })
+                .await;
+            if let Err(e) = result {
+                tracing::error!(error = %e, "the gRPC server stopped");
+            }
+        });
+    });
+    tracing::info!(%addr, "serving the evaluation service");
+    Ok(Server {
+        stop: Some(stop),
+        thread: Some(thread),
+    })
+}
+
+impl Server {
+    /// Keeps answering for `grace` (so workers hear that the run finished), then stops.
+    pub fn shutdown_after(mut self, grace: Duration) {
+        std::thread::sleep(grace);
+        self.stop_now();
+    }
+
+    fn stop_now(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.stop_now();
+    }
+}

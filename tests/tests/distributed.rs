@@ -1,0 +1,276 @@
+//! A master and worker processes over real gRPC on loopback: the archive must not depend on how
+//! many workers there were, which of them died, or what garbage a client sent.
+
+use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
+use gaitmap_proto as pb;
+use std::path::Path;
+use std::time::Duration;
+
+const RUN_TIMEOUT: Duration = Duration::from_secs(240);
+
+/// Common flags of a small run.
+fn run_flags<'a>(
+    task: &'a str,
+    niches: &'a str,
+    budget: &'a str,
+    batch: &'a str,
+    extra: &[&'a str],
+) -> Vec<&'a str> {
+    let mut flags = vec![
+        "run",
+        "--task",
+        task,
+        "--niches",
+        niches,
+        "--budget",
+        budget,
+        "--batch-size",
+        batch,
+    ];
+    flags.extend_from_slice(extra);
+    flags
+}
+
+/// Runs the master locally (in-process workers) to the end.
+fn local_run(dir: &Path, flags: &[&str]) {
+    let out = dir.join("local");
+    let cache = dir.join("cache");
+    let mut args = flags.to_vec();
+    args.extend([
+        "--out",
+        out.to_str().unwrap(),
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+    ]);
+    let status = std::process::Command::new(binary("gaitmap-master"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+}
+
+/// Starts a master that waits for remote workers on `port`.
+fn remote_master(dir: &Path, flags: &[&str], port: u16, lease_seconds: &str) -> Process {
+    let out = dir.join("remote");
+    let cache = dir.join("cache");
+    let listen = format!("127.0.0.1:{port}");
+    let mut args = flags.to_vec();
+    args.extend([
+        "--out",
+        out.to_str().unwrap(),
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+        "--listen",
+        &listen,
+    ]);
+    args.extend(["--lease-seconds", lease_seconds]);
+    let master = Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
+    wait_for_port(port, Duration::from_secs(60));
+    master
+}
+
+fn worker(dir: &Path, port: u16, name: &str) -> Process {
+    let url = format!("http://127.0.0.1:{port}");
+    Process::start(
+        &binary("gaitmap-worker"),
+        &["--master", &url, "--threads", "1", "--name", name],
+        &dir.join(format!("{name}.log")),
+    )
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn finish(master: &mut Process, dir: &Path) {
+    let status = master
+        .wait(RUN_TIMEOUT)
+        .expect("the master finished in time");
+    let log = String::from_utf8_lossy(&read(&dir.join("master.log"))).into_owned();
+    assert!(status.success(), "master failed:\n{log}");
+}
+
+#[test]
+fn three_workers_build_the_same_map_as_local_mode() {
+    let dir = scratch("three-workers");
+    let flags = run_flags("rastrigin", "200", "5000", "250", &[]);
+    local_run(&dir, &flags);
+    let port = free_port();
+    let mut master = remote_master(&dir, &flags, port, "60");
+    let _workers: Vec<Process> = (0..3)
+        .map(|i| worker(&dir, port, &format!("w{i}")))
+        .collect();
+    finish(&mut master, &dir);
+    assert_eq!(
+        read(&dir.join("remote/archive_5000.dat")),
+        read(&dir.join("local/archive_5000.dat"))
+    );
+    assert_eq!(
+        read(&dir.join("remote/log.dat")),
+        read(&dir.join("local/log.dat"))
+    );
+}
+
+#[test]
+fn a_killed_worker_loses_no_evaluation() {
+    let dir = scratch("kill-worker");
+    let flags = run_flags("hexapod", "50", "2000", "200", &["--duration", "0.25"]);
+    local_run(&dir, &flags);
+    let port = free_port();
+    let mut master = remote_master(&dir, &flags, port, "2");
+    let mut victim = worker(&dir, port, "victim");
+    let _others: Vec<Process> = (0..2)
+        .map(|i| worker(&dir, port, &format!("w{i}")))
+        .collect();
+    // Let the victim take chunks, then kill it without warning.
+    let log = dir.join("remote/log.dat");
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |l| l.lines().count()) < 3 {
+        assert!(start.elapsed() < RUN_TIMEOUT, "the run made no progress");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    victim.kill();
+    finish(&mut master, &dir);
+    let last = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    assert!(
+        last.starts_with("2000 "),
+        "evaluation count must be exact: {last}"
+    );
+    assert_eq!(
+        read(&dir.join("remote/archive_2000.dat")),
+        read(&dir.join("local/archive_2000.dat"))
+    );
+}
+
+/// The fingerprint of this build, as a worker computes it.
+fn fingerprint() -> String {
+    gaitmap_common::sim::Simulator::new(gaitmap_common::sim::SimSettings::default())
+        .unwrap()
+        .fingerprint()
+        .to_string()
+}
+
+#[test]
+fn bad_clients_are_refused_and_the_run_goes_on() {
+    let dir = scratch("bad-clients");
+    let flags = run_flags("rastrigin", "100", "1000", "100", &[]);
+    local_run(&dir, &flags);
+    let port = free_port();
+    let mut master = remote_master(&dir, &flags, port, "60");
+    let url = format!("http://127.0.0.1:{port}");
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    runtime.block_on(async {
+        let mut client = pb::evaluation_client::EvaluationClient::connect(url.clone())
+            .await
+            .unwrap();
+        // A worker from another build is refused, and told why.
+        let refused = client
+            .join(pb::JoinRequest {
+                name: "stranger".into(),
+                threads: 1,
+                fingerprint: "gaitmap-common 0.0.0; other".into(),
+            })
+            .await
+            .unwrap_err();
+        assert_eq!(refused.code(), tonic::Code::FailedPrecondition);
+        assert!(
+            refused.message().contains("fingerprint"),
+            "{}",
+            refused.message()
+        );
+        // Unknown workers cannot lease.
+        let unknown = client
+            .lease(pb::LeaseRequest {
+                worker_id: 999,
+                max_chunks: 1,
+            })
+            .await
+            .unwrap_err();
+        assert_eq!(unknown.code(), tonic::Code::NotFound);
+
+        // A joined client sends garbage: NaN, a descriptor outside [0, 1], the wrong count.
+        let join = client
+            .join(pb::JoinRequest {
+                name: "rogue".into(),
+                threads: 1,
+                fingerprint: fingerprint(),
+            })
+            .await
+            .unwrap()
+            .into_inner();
+        let id = join.worker_id;
+        let chunk = loop {
+            let reply = client
+                .lease(pb::LeaseRequest {
+                    worker_id: id,
+                    max_chunks: 1,
+                })
+                .await
+                .unwrap()
+                .into_inner();
+            if let Some(chunk) = reply.chunks.into_iter().next() {
+                break chunk;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        };
+        let n = chunk.genomes.len() / join.genome_len as usize;
+        let dim = join.descriptor_dim as usize;
+        let mut nan = vec![0.5; n];
+        nan[0] = f64::NAN;
+        let attempts = [
+            (nan, vec![0.5; n * dim]),
+            (vec![0.5; n], vec![2.0; n * dim]),
+            (vec![0.5; n - 1], vec![0.5; (n - 1) * dim]),
+        ];
+        for (performance, descriptors) in attempts {
+            let reply = client
+                .submit(pb::SubmitRequest {
+                    worker_id: id,
+                    generation: chunk.generation,
+                    index: chunk.index,
+                    performance,
+                    descriptors,
+                })
+                .await
+                .unwrap()
+                .into_inner();
+            assert_eq!(
+                reply.outcome,
+                pb::submit_reply::Outcome::Rejected as i32,
+                "{}",
+                reply.reason
+            );
+        }
+        // Results for a chunk that was never issued are not counted.
+        let reply = client
+            .submit(pb::SubmitRequest {
+                worker_id: id,
+                generation: 99,
+                index: 0,
+                performance: vec![0.0; n],
+                descriptors: vec![0.5; n * dim],
+            })
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(reply.outcome, pb::submit_reply::Outcome::Unknown as i32);
+    });
+    // An honest worker finishes the run; the garbage changed nothing.
+    let _honest = worker(&dir, port, "honest");
+    finish(&mut master, &dir);
+    assert_eq!(
+        read(&dir.join("remote/archive_1000.dat")),
+        read(&dir.join("local/archive_1000.dat"))
+    );
+    let summary = String::from_utf8(read(&dir.join("remote/summary.json"))).unwrap();
+    assert!(summary.contains("\"rejected_results\": 3"), "{summary}");
+}
