@@ -5,7 +5,7 @@
 //! a pure function of seed and config, whoever evaluated what.
 
 use gaitmap_common::dispatch::{ChunkId, Dispatcher, Lease, Submission};
-use gaitmap_common::engine::{GenerationReport, MapElites, Results};
+use gaitmap_common::engine::Results;
 use std::collections::HashMap;
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -216,25 +216,20 @@ impl Coordinator {
         self.changed.notify_all();
     }
 
-    /// Evaluates one generation through the workers and inserts it; `stop` ends the wait early
-    /// (returning None) when the run is being interrupted.
-    pub fn run_generation(
+    /// Has the workers evaluate generation `generation`'s genomes, returning the results in
+    /// genome order; None when `stop` is raised first.
+    pub fn evaluate(
         &self,
-        engine: &mut MapElites,
+        generation: u64,
+        genomes: Vec<f64>,
         stop: &dyn Fn() -> bool,
-    ) -> Option<GenerationReport> {
-        let genomes = engine.breed();
-        let generation = engine.generation();
-        {
-            let mut s = self.lock();
-            s.dispatcher.start(generation, genomes);
-        }
+    ) -> Option<Results> {
+        self.lock().dispatcher.start(generation, genomes);
         self.changed.notify_all();
         loop {
             let mut s = self.lock();
-            if let Some((_, genomes, results)) = s.dispatcher.take_complete() {
-                drop(s);
-                return Some(engine.insert(&genomes, &results));
+            if let Some((_, _, results)) = s.dispatcher.take_complete() {
+                return Some(results);
             }
             if stop() {
                 return None;

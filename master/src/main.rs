@@ -1,9 +1,11 @@
-//! gaitmap-master: builds behaviour-performance maps. `run` builds one locally on all cores;
-//! `cvt` computes centroid files; `quality` and `progress` turn finished maps and logs into CSV.
+//! gaitmap-master: builds behaviour-performance maps. `run` builds one (in-process workers on
+//! all cores, or remote gaitmap-worker processes over gRPC), `resume` continues an interrupted
+//! run, `cvt` computes centroid files, `quality` and `progress` turn maps and logs into CSV.
 
+mod build;
+mod checkpoint;
 mod config;
 mod coordinator;
-mod local;
 mod run_dir;
 mod server;
 mod service;
@@ -15,8 +17,10 @@ use gaitmap_common::archive::TextMap;
 use gaitmap_common::cvt::{reference_file_name, Centroids, CvtParams};
 use gaitmap_common::files::write_atomic;
 use gaitmap_common::quality;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 #[derive(Parser)]
 #[command(
@@ -34,11 +38,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build a map locally on all cores and leave a run directory.
+    /// Build a map (locally on all cores, or with remote workers) and leave a run directory.
     #[command(
-        after_help = "Examples:\n  gaitmap-master run                          # the quick preset, into runs/quick-seed1\n  gaitmap-master run --preset paper-20k --seed 3 --out runs/20k-3\n  gaitmap-master run --config my.toml --budget 100000\n  gaitmap-master run --task rastrigin         # instant task, to try the machinery\n\nThe run directory holds config.toml (the settings as used), centroids_{k}_{dim}.dat, log.dat\n(one line per generation: n_evals archive_size max mean median p5 p95), archive_{n}.dat dumps\n(one line per elite: performance, centroid, descriptor, genome) and summary.json."
+        after_help = "Examples:\n  gaitmap-master run                          # the quick preset, into runs/quick-seed1\n  gaitmap-master run --preset paper-20k --seed 3 --out runs/20k-3\n  gaitmap-master run --config my.toml --budget 100000\n  gaitmap-master run --task rastrigin         # instant task, to try the machinery\n  gaitmap-master run --listen 127.0.0.1:50051 # wait for gaitmap-worker processes\n\nThe run directory holds config.toml (the settings as used), centroids_{k}_{dim}.dat, log.dat\n(one line per generation: n_evals archive_size max mean median p5 p95), archive_{n}.dat dumps\n(one line per elite: performance, centroid, descriptor, genome), checkpoint-*.bin and\nsummary.json. SIGTERM or Ctrl-C writes a checkpoint and exits 0; `resume` continues."
     )]
     Run(RunArgs),
+    /// Continue an interrupted run from its newest good checkpoint.
+    #[command(
+        after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one."
+    )]
+    Resume(ResumeArgs),
     /// Compute CVT centroids and write them in the reference format.
     #[command(
         after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
@@ -85,6 +94,16 @@ struct RunArgs {
     /// Seconds of walking per evaluation.
     #[arg(long)]
     duration: Option<f64>,
+    /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
+    #[arg(long)]
+    cvt_cache: Option<PathBuf>,
+    #[command(flatten)]
+    workers: WorkerArgs,
+}
+
+/// Who evaluates, and how progress is saved.
+#[derive(Args)]
+struct WorkerArgs {
     /// Threads for the CVT and the in-process workers (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -98,9 +117,37 @@ struct RunArgs {
     /// Seconds a leased chunk may go without a heartbeat before it is sent to another worker.
     #[arg(long, default_value_t = 60.0, value_parser = positive_seconds)]
     lease_seconds: f64,
-    /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
-    #[arg(long)]
-    cvt_cache: Option<PathBuf>,
+    /// Write a checkpoint at the first generation boundary this many seconds after the last
+    /// (0: every generation). SIGTERM or Ctrl-C always writes one before exiting.
+    #[arg(long, default_value_t = 300.0, value_parser = non_negative_seconds)]
+    checkpoint_seconds: f64,
+}
+
+impl WorkerArgs {
+    fn workers(&self) -> Result<build::Workers> {
+        let local = self.local_workers.unwrap_or(if self.listen.is_some() {
+            0
+        } else {
+            threads(self.threads)
+        });
+        if local == 0 && self.listen.is_none() {
+            anyhow::bail!("--local-workers 0 without --listen: nothing would evaluate the genomes");
+        }
+        Ok(build::Workers {
+            local,
+            listen: self.listen,
+            lease_time: Duration::from_secs_f64(self.lease_seconds),
+            checkpoint_every: Duration::from_secs_f64(self.checkpoint_seconds),
+        })
+    }
+}
+
+#[derive(Args)]
+struct ResumeArgs {
+    /// The run directory.
+    dir: PathBuf,
+    #[command(flatten)]
+    workers: WorkerArgs,
 }
 
 #[derive(Args)]
@@ -153,6 +200,13 @@ fn positive_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
+fn non_negative_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        _ => Err(format!("{text:?} is not a number of seconds (0 or more)")),
+    }
+}
+
 fn threads(requested: Option<usize>) -> usize {
     requested
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -165,6 +219,34 @@ fn default_cache() -> PathBuf {
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
         .unwrap_or_else(|| PathBuf::from(".cache"))
         .join("gaitmap")
+}
+
+/// Raised by SIGTERM or SIGINT: the run writes a checkpoint and exits 0.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Watches for SIGTERM and SIGINT on a thread of its own.
+fn watch_signals() {
+    std::thread::spawn(|| {
+        let Ok(runtime) = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+        else {
+            return;
+        };
+        runtime.block_on(async {
+            let Ok(mut term) =
+                tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+            else {
+                return;
+            };
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = term.recv() => {}
+            }
+            tracing::warn!("stop requested: writing a checkpoint at the next opportunity");
+            STOP.store(true, Ordering::SeqCst);
+        });
+    });
 }
 
 fn run(args: &RunArgs) -> Result<()> {
@@ -192,49 +274,51 @@ fn run(args: &RunArgs) -> Result<()> {
         config.duration = duration;
     }
     config.validate()?;
-    let name = args.config.as_ref().map_or_else(
-        || {
-            format!(
-                "{}-seed{}",
-                args.preset
-                    .to_possible_value()
-                    .map_or("run".into(), |v| v.get_name().to_string()),
-                config.engine.seed
-            )
-        },
-        |p| {
-            format!(
-                "{}-seed{}",
-                p.file_stem()
-                    .map_or("run".into(), |s| s.to_string_lossy().into_owned()),
-                config.engine.seed
-            )
-        },
-    );
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(name));
+    let stem = match &args.config {
+        Some(p) => p
+            .file_stem()
+            .map_or("run".into(), |s| s.to_string_lossy().into_owned()),
+        None => args
+            .preset
+            .to_possible_value()
+            .map_or("run".into(), |v| v.get_name().to_string()),
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs").join(format!("{stem}-seed{}", config.engine.seed))
+    });
     let cache = args.cvt_cache.clone().unwrap_or_else(default_cache);
-    let threads = threads(args.threads);
-    let local = args
-        .local_workers
-        .unwrap_or(if args.listen.is_some() { 0 } else { threads });
-    if local == 0 && args.listen.is_none() {
-        anyhow::bail!("--local-workers 0 without --listen: nothing would evaluate the genomes");
-    }
-    let summary = local::run(
+    let outcome = build::run(
         &config,
         &out,
         &cache,
-        threads,
-        local::Workers {
-            local,
-            listen: args.listen,
-            lease_time: std::time::Duration::from_secs_f64(args.lease_seconds),
-        },
+        threads(args.workers.threads),
+        args.workers.workers()?,
+        &STOP,
     )?;
-    println!("map built in {}", out.display());
+    report(outcome, &out, &config);
+    Ok(())
+}
+
+fn resume(args: &ResumeArgs) -> Result<()> {
+    let config = RunConfig::load(&args.dir.join("config.toml"))?;
+    let outcome = build::resume(&args.dir, args.workers.workers()?, &STOP)?;
+    report(outcome, &args.dir, &config);
+    Ok(())
+}
+
+fn report(outcome: build::Outcome, dir: &Path, config: &RunConfig) {
+    let summary = match outcome {
+        build::Outcome::Interrupted(checkpoint) => {
+            println!(
+                "interrupted: wrote {}; continue with `gaitmap-master resume {}`",
+                checkpoint.display(),
+                dir.display()
+            );
+            return;
+        }
+        build::Outcome::Finished(summary) => summary,
+    };
+    println!("map built in {}", dir.display());
     let best = summary["max_performance"].as_f64().unwrap_or(f64::NAN);
     let best = match config.task {
         Task::Hexapod => format!(
@@ -245,19 +329,17 @@ fn run(args: &RunArgs) -> Result<()> {
         _ => format!("best performance {best:.3}"),
     };
     println!(
-        "  {} evaluations in {:.1} s ({:.1}/s); {} of {} niches filled; {best}; QD-score {:.2}",
+        "  {} evaluations; {} of {} niches filled; {best}; QD-score {:.2}; {:.1} s in this session",
         summary["evaluations"],
-        summary["wall_seconds"].as_f64().unwrap_or(0.0),
-        summary["evaluations_per_second"].as_f64().unwrap_or(0.0),
         summary["elites"],
         summary["niches"],
         summary["qd_score"].as_f64().unwrap_or(0.0),
+        summary["wall_seconds_this_session"].as_f64().unwrap_or(0.0),
     );
     println!(
-        "  files: config.toml, {}, log.dat, archive_*.dat, summary.json",
+        "  files: config.toml, {}, log.dat, archive_*.dat, checkpoint-*.bin, summary.json",
         reference_file_name(config.niches, config.descriptor_dim())
     );
-    Ok(())
 }
 
 fn cvt(args: &CvtArgs) -> Result<()> {
@@ -275,7 +357,7 @@ fn cvt(args: &CvtArgs) -> Result<()> {
         seed: args.seed,
     };
     let started = std::time::Instant::now();
-    let reporter = local::CvtReporter::new(params.k);
+    let reporter = build::CvtReporter::new(params.k);
     let centroids = Centroids::compute(params, threads(args.threads), &mut |p| reporter.report(p));
     reporter.finish();
     let out = args
@@ -345,8 +427,10 @@ fn init_tracing(json: bool) {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     init_tracing(cli.json_logs);
+    watch_signals();
     let result = match &cli.command {
         Command::Run(args) => run(args),
+        Command::Resume(args) => resume(args),
         Command::Cvt(args) => cvt(args),
         Command::Quality(args) => quality_cmd(args),
         Command::Progress(args) => progress_cmd(args),

@@ -118,7 +118,9 @@ fn three_workers_build_the_same_map_as_local_mode() {
 #[test]
 fn a_killed_worker_loses_no_evaluation() {
     let dir = scratch("kill-worker");
-    let flags = run_flags("hexapod", "50", "2000", "200", &["--duration", "0.25"]);
+    // The quick preset's CVT, short walks: past the random phase (about 10,000 evaluations for
+    // this seed and batch size) the offspring are simulated for real, and the victim dies then.
+    let flags = run_flags("hexapod", "1000", "12800", "400", &["--duration", "0.2"]);
     local_run(&dir, &flags);
     let port = free_port();
     let mut master = remote_master(&dir, &flags, port, "2");
@@ -129,7 +131,7 @@ fn a_killed_worker_loses_no_evaluation() {
     // Let the victim take chunks, then kill it without warning.
     let log = dir.join("remote/log.dat");
     let start = std::time::Instant::now();
-    while std::fs::read_to_string(&log).map_or(0, |l| l.lines().count()) < 3 {
+    while std::fs::read_to_string(&log).map_or(0, |l| l.lines().count()) < 27 {
         assert!(start.elapsed() < RUN_TIMEOUT, "the run made no progress");
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -142,12 +144,17 @@ fn a_killed_worker_loses_no_evaluation() {
         .unwrap()
         .to_string();
     assert!(
-        last.starts_with("2000 "),
+        last.starts_with("12800 "),
         "evaluation count must be exact: {last}"
     );
+    let elites: usize = last.split(' ').nth(1).unwrap().parse().unwrap();
+    assert!(
+        elites > 20,
+        "the run must have got past the random phase: {last}"
+    );
     assert_eq!(
-        read(&dir.join("remote/archive_2000.dat")),
-        read(&dir.join("local/archive_2000.dat"))
+        read(&dir.join("remote/archive_12800.dat")),
+        read(&dir.join("local/archive_12800.dat"))
     );
 }
 

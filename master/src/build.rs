@@ -2,17 +2,19 @@
 //! threads and/or remote gRPC workers, all through the coordinator; a progress bar on a terminal
 //! and log lines otherwise.
 
+use crate::checkpoint::{self, Checkpoint};
 use crate::config::RunConfig;
 use crate::coordinator::{local_worker, Coordinator};
 use crate::run_dir::RunDir;
 use crate::server;
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
 use gaitmap_common::cvt::{Centroids, CvtProgress};
 use gaitmap_common::engine::MapElites;
 use gaitmap_common::sim::{SimSettings, Simulator};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -64,7 +66,7 @@ pub fn centroids(config: &RunConfig, cache: &Path, threads: usize) -> Result<Arc
     Ok(Arc::new(centroids))
 }
 
-/// How the generations get evaluated.
+/// How the generations get evaluated and saved.
 pub struct Workers {
     /// Evaluation threads inside the master.
     pub local: usize,
@@ -72,35 +74,107 @@ pub struct Workers {
     pub listen: Option<std::net::SocketAddr>,
     /// How long a lease lasts without a heartbeat.
     pub lease_time: Duration,
+    /// A checkpoint is written at the first generation boundary this long after the last one.
+    pub checkpoint_every: Duration,
 }
 
 /// Evaluations per chunk (the paper's scheme: 10 genomes per worker request).
 pub const CHUNK_SIZE: usize = 10;
 
-/// Runs `config` to the end in `dir`, returning the summary written there.
+/// How a run ended.
+pub enum Outcome {
+    /// The budget is spent; the summary was written.
+    Finished(serde_json::Value),
+    /// Stopped by a signal after writing this checkpoint.
+    Interrupted(PathBuf),
+}
+
+/// Starts a fresh run of `config` in `dir`.
 pub fn run(
     config: &RunConfig,
     dir: &Path,
     cache: &Path,
     threads: usize,
     workers: Workers,
-) -> Result<serde_json::Value> {
+    stop: &AtomicBool,
+) -> Result<Outcome> {
     let started = Instant::now();
     let centroids = centroids(config, cache, threads)?;
-    let evaluator = config.task.evaluator(config.duration, 1)?;
-    let fingerprint = Simulator::new(SimSettings::default())?
+    let run_dir = RunDir::create(dir, config, &centroids)?;
+    let engine = MapElites::new(config.engine.clone(), centroids, config.task.genome_len());
+    drive(config, run_dir, engine, None, workers, stop, started)
+}
+
+/// Continues the run in `dir` from its newest good checkpoint.
+pub fn resume(dir: &Path, workers: Workers, stop: &AtomicBool) -> Result<Outcome> {
+    let started = Instant::now();
+    let config = RunConfig::load(&dir.join("config.toml"))?;
+    let (checkpoint, path) = checkpoint::load_latest(dir)?;
+    let (run_dir, centroids) = RunDir::open(dir, &config, checkpoint.log_lines)?;
+    if checkpoint.config_hash != run_dir.config_hash {
+        bail!("{} was written for another config than {}/config.toml: restore that file or start a new run", path.display(), dir.display());
+    }
+    if checkpoint.centroids_hash != run_dir.centroids_hash {
+        bail!("{} was written for other centroids than the run directory's centroid file: restore that file or start a new run", path.display());
+    }
+    let fingerprint = fingerprint()?;
+    if checkpoint.fingerprint != fingerprint {
+        bail!(
+            "{} was written by a build with simulator fingerprint {}, this one is {fingerprint}: \
+             resume with the build that started the run",
+            path.display(),
+            checkpoint.fingerprint
+        );
+    }
+    let engine = MapElites::from_bytes(config.engine.clone(), &checkpoint.engine)
+        .with_context(|| format!("cannot restore the engine from {}", path.display()))?;
+    if engine.archive().niches() != centroids.len() {
+        bail!(
+            "{} holds an archive of {} niches but the centroid file has {}",
+            path.display(),
+            engine.archive().niches(),
+            centroids.len()
+        );
+    }
+    tracing::info!(checkpoint = %path.display(), generation = checkpoint.generation, evaluations = engine.evaluations(), "resuming");
+    drive(
+        &config,
+        run_dir,
+        engine,
+        checkpoint.in_flight,
+        workers,
+        stop,
+        started,
+    )
+}
+
+/// The fingerprint every worker of this build reports.
+fn fingerprint() -> Result<String> {
+    Ok(Simulator::new(SimSettings::default())?
         .fingerprint()
-        .to_string();
+        .to_string())
+}
+
+/// Runs generations until the budget is spent or `stop` is raised.
+fn drive(
+    config: &RunConfig,
+    mut run_dir: RunDir,
+    mut engine: MapElites,
+    mut in_flight: Option<Vec<f64>>,
+    workers: Workers,
+    stop: &AtomicBool,
+    started: Instant,
+) -> Result<Outcome> {
+    let evaluator = config.task.evaluator(config.duration, 1)?;
+    let fingerprint = fingerprint()?;
     let genome_len = config.task.genome_len();
     let coordinator = Arc::new(Coordinator::new(
         genome_len,
         config.task.descriptor_dim(),
         CHUNK_SIZE,
         workers.lease_time,
-        fingerprint,
+        fingerprint.clone(),
     ));
-    let mut run_dir = RunDir::create(dir, config, &centroids)?;
-    let mut engine = MapElites::new(config.engine.clone(), centroids, genome_len);
     let server = match workers.listen {
         Some(addr) => Some(server::spawn(
             addr,
@@ -110,12 +184,27 @@ pub fn run(
         )?),
         None => None,
     };
-    tracing::info!(dir = %dir.display(), niches = config.niches, budget = config.engine.budget, local_workers = workers.local, listen = ?workers.listen, "map build started");
+    tracing::info!(dir = %run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = workers.local, listen = ?workers.listen, "map build running");
 
-    let total = config.engine.total_evaluations();
-    let bar = progress_bar(total, "evaluations");
+    let bar = progress_bar(config.engine.total_evaluations(), "evaluations");
+    bar.set_position(engine.evaluations());
     let mut last_line = Instant::now();
-    let outcome: Result<()> = std::thread::scope(|scope| {
+    let mut last_checkpoint = Instant::now();
+    let save = |run_dir: &RunDir, engine: &MapElites, in_flight: Option<Vec<f64>>| {
+        checkpoint::write(
+            &run_dir.path,
+            &Checkpoint {
+                generation: engine.generation(),
+                config_hash: run_dir.config_hash,
+                centroids_hash: run_dir.centroids_hash,
+                fingerprint: fingerprint.clone(),
+                log_lines: run_dir.log_lines,
+                engine: engine.to_bytes(),
+                in_flight,
+            },
+        )
+    };
+    let outcome: Result<Option<PathBuf>> = std::thread::scope(|scope| {
         for i in 0..workers.local {
             let (coordinator, evaluator) = (&coordinator, &evaluator);
             scope.spawn(move || {
@@ -124,12 +213,25 @@ pub fn run(
         }
         let result = (|| {
             while !engine.is_done() {
-                let Some(report) = coordinator.run_generation(&mut engine, &|| false) else {
-                    break;
+                if stop.load(Ordering::SeqCst) {
+                    return save(&run_dir, &engine, in_flight.take()).map(Some);
+                }
+                let genomes = in_flight.take().unwrap_or_else(|| engine.breed());
+                let Some(results) =
+                    coordinator.evaluate(engine.generation(), genomes.clone(), &|| {
+                        stop.load(Ordering::SeqCst)
+                    })
+                else {
+                    return save(&run_dir, &engine, Some(genomes)).map(Some);
                 };
+                let report = engine.insert(&genomes, &results);
                 run_dir.log(&report.log_line())?;
                 if report.dump_due {
                     run_dir.dump(engine.archive(), report.evaluations)?;
+                }
+                if last_checkpoint.elapsed() >= workers.checkpoint_every {
+                    save(&run_dir, &engine, None)?;
+                    last_checkpoint = Instant::now();
                 }
                 let s = &report.stats;
                 bar.set_position(report.evaluations);
@@ -145,17 +247,20 @@ pub fn run(
                     );
                 }
             }
-            Ok(())
+            Ok(None)
         })();
         coordinator.finish();
         result
     });
-    outcome?;
     bar.finish_and_clear();
+    if let Some(path) = outcome? {
+        return Ok(Outcome::Interrupted(path));
+    }
     if let Some(server) = server {
         server.shutdown_after(coordinator.lease_time.min(Duration::from_secs(2)));
     }
     let final_dump = run_dir.dump(engine.archive(), engine.evaluations())?;
+    save(&run_dir, &engine, None)?;
     let wall = started.elapsed().as_secs_f64();
     let s = engine.archive().stats();
     let summary = serde_json::json!({
@@ -167,14 +272,14 @@ pub fn run(
         "max_performance": s.max,
         "mean_performance": s.mean,
         "qd_score": s.qd_score,
-        "wall_seconds": wall,
+        "wall_seconds_this_session": wall,
         "evaluations_per_second": engine.evaluations() as f64 / wall,
         "local_workers": workers.local,
         "rejected_results": coordinator.rejected(),
         "final_archive": final_dump.file_name().map(|n| n.to_string_lossy().into_owned()),
     });
     run_dir.summary(&summary)?;
-    Ok(summary)
+    Ok(Outcome::Finished(summary))
 }
 
 /// A bar on an interactive terminal, hidden otherwise (log lines take over).

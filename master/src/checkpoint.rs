@@ -1,0 +1,219 @@
+//! Checkpoints of a run: everything needed to continue exactly. That is the engine (archive,
+//! generator, counters), the genomes of the generation in flight (re-dispatched on resume), the
+//! log length at that point, and hashes of the config, the centroids and the simulator
+//! fingerprint, which resume compares with the run directory. Each checkpoint is written
+//! atomically with a format version and a checksum; the last two are kept, so a corrupt newest one
+//! falls back to the one before.
+
+use anyhow::{bail, Context, Result};
+use gaitmap_common::files::write_atomic;
+use gaitmap_common::hash::Fnv1a;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8; 8] = b"GMCHKPT\0";
+const VERSION: u32 = 1;
+
+/// One checkpoint's contents.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// Generations inserted when it was taken.
+    pub generation: u64,
+    pub config_hash: u64,
+    pub centroids_hash: u64,
+    pub fingerprint: String,
+    /// Lines of log.dat that belong to the checkpointed state.
+    pub log_lines: u64,
+    /// `MapElites::to_bytes`.
+    pub engine: Vec<u8>,
+    /// The genomes of the generation that was being evaluated, if any.
+    pub in_flight: Option<Vec<f64>>,
+}
+
+impl Checkpoint {
+    fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.engine.len() + 128);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        for v in [
+            self.generation,
+            self.config_hash,
+            self.centroids_hash,
+            self.log_lines,
+        ] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(&(self.fingerprint.len() as u64).to_le_bytes());
+        out.extend_from_slice(self.fingerprint.as_bytes());
+        out.extend_from_slice(&(self.engine.len() as u64).to_le_bytes());
+        out.extend_from_slice(&self.engine);
+        let in_flight = self.in_flight.as_deref().unwrap_or(&[]);
+        out.push(self.in_flight.is_some() as u8);
+        out.extend_from_slice(&(in_flight.len() as u64).to_le_bytes());
+        for v in in_flight {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        let checksum = Fnv1a::of(&out);
+        out.extend_from_slice(&checksum.to_le_bytes());
+        out
+    }
+
+    fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, String> {
+        if bytes.len() < MAGIC.len() + 12 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err("it is not a gaitmap checkpoint".into());
+        }
+        let (body, tail) = bytes.split_at(bytes.len() - 8);
+        if Fnv1a::of(body).to_le_bytes() != tail {
+            return Err("its checksum does not match (corrupt or truncated)".into());
+        }
+        let mut at = MAGIC.len();
+        let mut take = |n: usize| -> Result<&[u8], String> {
+            let s = body.get(at..at + n).ok_or("it is truncated")?;
+            at += n;
+            Ok(s)
+        };
+        let version = u32::from_le_bytes(take(4)?.try_into().expect("4 bytes"));
+        if version != VERSION {
+            return Err(format!(
+                "it has format version {version}; this build reads version {VERSION}"
+            ));
+        }
+        let mut u64s = [0u64; 4];
+        for v in &mut u64s {
+            *v = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes"));
+        }
+        let [generation, config_hash, centroids_hash, log_lines] = u64s;
+        let len = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
+        let fingerprint =
+            String::from_utf8(take(len)?.to_vec()).map_err(|_| "its fingerprint is not text")?;
+        let len = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
+        let engine = take(len)?.to_vec();
+        let has_in_flight = take(1)?[0] == 1;
+        let len = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
+        let values = take(len.checked_mul(8).ok_or("it is truncated")?)?;
+        let genomes: Vec<f64> = values
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        Ok(Checkpoint {
+            generation,
+            config_hash,
+            centroids_hash,
+            fingerprint,
+            log_lines,
+            engine,
+            in_flight: has_in_flight.then_some(genomes),
+        })
+    }
+}
+
+/// The checkpoint files of a run directory, newest first.
+fn checkpoints(dir: &Path) -> Result<Vec<(u64, PathBuf)>> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read the run directory {}", dir.display()))?
+    {
+        let path = entry?.path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        if let Some(g) = name
+            .strip_prefix("checkpoint-")
+            .and_then(|n| n.strip_suffix(".bin"))
+            .and_then(|g| g.parse::<u64>().ok())
+        {
+            found.push((g, path));
+        }
+    }
+    found.sort_by(|a, b| b.0.cmp(&a.0));
+    Ok(found)
+}
+
+/// Writes a checkpoint atomically and keeps only the two newest.
+pub fn write(dir: &Path, checkpoint: &Checkpoint) -> Result<PathBuf> {
+    let path = dir.join(format!("checkpoint-{:08}.bin", checkpoint.generation));
+    write_atomic(&path, &checkpoint.to_bytes())
+        .with_context(|| format!("cannot write the checkpoint {}", path.display()))?;
+    for (_, old) in checkpoints(dir)?.into_iter().skip(2) {
+        std::fs::remove_file(&old)
+            .with_context(|| format!("cannot remove the old checkpoint {}", old.display()))?;
+    }
+    Ok(path)
+}
+
+/// The newest readable checkpoint; a corrupt newer one is reported and skipped.
+pub fn load_latest(dir: &Path) -> Result<(Checkpoint, PathBuf)> {
+    let all = checkpoints(dir)?;
+    if all.is_empty() {
+        bail!(
+            "{} has no checkpoint: the run stopped before its first one; start it again with `run`",
+            dir.display()
+        );
+    }
+    let mut problems = Vec::new();
+    for (_, path) in all {
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        match Checkpoint::from_bytes(&bytes) {
+            Ok(c) => {
+                for p in &problems {
+                    tracing::warn!("{p}; using {} instead", path.display());
+                }
+                return Ok((c, path));
+            }
+            Err(why) => problems.push(format!(
+                "the checkpoint {} is refused: {why}",
+                path.display()
+            )),
+        }
+    }
+    bail!("{}", problems.join("; "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(generation: u64) -> Checkpoint {
+        Checkpoint {
+            generation,
+            config_hash: 1,
+            centroids_hash: 2,
+            fingerprint: "gaitmap-common 0.1.0; rapier3d 0.36.1; reference 00".into(),
+            log_lines: generation,
+            engine: vec![7; 100],
+            in_flight: (generation % 2 == 0).then(|| vec![0.25, 0.5]),
+        }
+    }
+
+    #[test]
+    fn round_trip_keep_two_and_fall_back_past_a_corrupt_one() {
+        let dir = std::env::temp_dir().join(format!("gaitmap-ckpt-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        for g in 1..=4 {
+            write(&dir, &sample(g)).unwrap();
+        }
+        assert_eq!(
+            checkpoints(&dir)
+                .unwrap()
+                .iter()
+                .map(|c| c.0)
+                .collect::<Vec<_>>(),
+            vec![4, 3]
+        );
+        let (latest, _) = load_latest(&dir).unwrap();
+        assert_eq!(latest, sample(4));
+        // Corrupt the newest: the previous one is used.
+        let newest = dir.join("checkpoint-00000004.bin");
+        let mut bytes = std::fs::read(&newest).unwrap();
+        bytes[30] ^= 0xff;
+        std::fs::write(&newest, &bytes).unwrap();
+        assert_eq!(load_latest(&dir).unwrap().0, sample(3));
+        // Both corrupt: a clear refusal naming them.
+        std::fs::write(dir.join("checkpoint-00000003.bin"), b"GMCHKPT\0garbage").unwrap();
+        let err = load_latest(&dir).unwrap_err().to_string();
+        assert!(err.contains("checksum does not match"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,224 @@
+//! Interrupting the master (kill -9, SIGTERM) and resuming must end with the archive an
+//! uninterrupted run produces, byte for byte; bad checkpoints and changed run directories are
+//! refused with a clear message.
+
+use gaitmap_e2e::{binary, scratch, Process};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// Rastrigin over 1,000 generations of 100: fast, yet long enough to interrupt mid-run, and the
+/// archive keeps changing until the end.
+const FLAGS: [&str; 11] = [
+    "--task",
+    "rastrigin",
+    "--niches",
+    "200",
+    "--budget",
+    "100000",
+    "--batch-size",
+    "100",
+    "--threads",
+    "2",
+    "--checkpoint-seconds",
+];
+const GENERATIONS: usize = 1000;
+
+fn run_args(out: &Path, cache: &Path) -> Vec<String> {
+    let mut args: Vec<String> = vec!["run".into()];
+    args.extend(FLAGS.iter().map(|s| s.to_string()));
+    args.push("0".into());
+    args.extend([
+        "--out".into(),
+        out.display().to_string(),
+        "--cvt-cache".into(),
+        cache.display().to_string(),
+    ]);
+    args
+}
+
+fn master(args: &[String]) -> std::process::Output {
+    Command::new(binary("gaitmap-master"))
+        .args(args)
+        .output()
+        .expect("the master runs")
+}
+
+/// The uninterrupted reference run.
+fn reference(dir: &Path) -> PathBuf {
+    let out = dir.join("reference");
+    let done = master(&run_args(&out, &dir.join("cache")));
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    out
+}
+
+/// Lines in a run's log.
+fn log_lines(out: &Path) -> usize {
+    std::fs::read_to_string(out.join("log.dat")).map_or(0, |l| l.lines().count())
+}
+
+/// Starts a run and returns once its log has `lines` lines.
+fn start_and_wait(dir: &Path, out: &Path, lines: usize) -> Process {
+    let args = run_args(out, &dir.join("cache"));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let process = Process::start(
+        &binary("gaitmap-master"),
+        &args,
+        &dir.join("interrupted.log"),
+    );
+    let start = Instant::now();
+    while log_lines(out) < lines {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the run made no progress"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    process
+}
+
+fn resume(out: &Path) -> std::process::Output {
+    master(&[
+        "resume".into(),
+        out.display().to_string(),
+        "--threads".into(),
+        "2".into(),
+        "--checkpoint-seconds".into(),
+        "0".into(),
+    ])
+}
+
+fn same_result(a: &Path, b: &Path) {
+    for file in ["archive_100000.dat", "log.dat"] {
+        assert_eq!(
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+            "{file} differs"
+        );
+    }
+}
+
+#[test]
+fn kill_9_of_the_master_then_resume_gives_the_same_archive() {
+    let dir = scratch("kill-master");
+    let reference = reference(&dir);
+    let out = dir.join("run");
+    let mut process = start_and_wait(&dir, &out, 200);
+    process.kill();
+    assert!(
+        log_lines(&out) < GENERATIONS,
+        "the run ended before it was killed"
+    );
+    let resumed = resume(&out);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert!(String::from_utf8_lossy(&resumed.stdout).contains("100000 evaluations"));
+    same_result(&reference, &out);
+}
+
+#[test]
+fn sigterm_checkpoints_and_exits_0_and_resume_finishes_the_run() {
+    let dir = scratch("sigterm");
+    let reference = reference(&dir);
+    let out = dir.join("run");
+    let mut process = start_and_wait(&dir, &out, 200);
+    let pid = process.child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let status = process
+        .wait(Duration::from_secs(60))
+        .expect("the master stops after SIGTERM");
+    assert!(status.success(), "SIGTERM must exit 0");
+    let log = std::fs::read_to_string(dir.join("interrupted.log")).unwrap();
+    assert!(log.contains("interrupted: wrote"), "{log}");
+    assert!(
+        log_lines(&out) < GENERATIONS,
+        "the run ended before SIGTERM arrived"
+    );
+    let resumed = resume(&out);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    same_result(&reference, &out);
+}
+
+#[test]
+fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
+    let dir = scratch("corrupt");
+    let reference = reference(&dir);
+    let out = dir.join("run");
+    let mut process = start_and_wait(&dir, &out, 300);
+    process.kill();
+    assert!(
+        log_lines(&out) < GENERATIONS,
+        "the run ended before it was killed"
+    );
+    let mut checkpoints: Vec<PathBuf> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("checkpoint-")
+        })
+        .collect();
+    checkpoints.sort();
+    assert_eq!(
+        checkpoints.len(),
+        2,
+        "the last two checkpoints are kept: {checkpoints:?}"
+    );
+    let newest = checkpoints.last().unwrap();
+    let mut bytes = std::fs::read(newest).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x55;
+    std::fs::write(newest, &bytes).unwrap();
+
+    // A changed config is refused, naming the problem; nothing is modified.
+    let config = out.join("config.toml");
+    let original = std::fs::read_to_string(&config).unwrap();
+    std::fs::write(&config, original.replace("seed = 1", "seed = 2")).unwrap();
+    let refused = resume(&out);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("another config"), "{stderr}");
+    std::fs::write(&config, original).unwrap();
+
+    // With the config restored, resume falls back to the previous checkpoint and still ends
+    // with the reference archive.
+    let resumed = resume(&out);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert!(String::from_utf8_lossy(&resumed.stderr).contains("checksum does not match"));
+    same_result(&reference, &out);
+}
+
+#[test]
+fn a_directory_without_checkpoints_is_refused() {
+    let dir = scratch("empty");
+    std::fs::create_dir_all(dir.join("run")).unwrap();
+    let refused = resume(&dir.join("run"));
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: cannot read the config"),
+        "{stderr}"
+    );
+}
