@@ -17,4 +17,5 @@ pub mod quality;
 pub mod robot;
 pub mod sim;
 pub mod tasks;
+pub mod token;
 pub mod variation;

@@ -11,6 +11,7 @@ use anyhow::{bail, Context, Result};
 use gaitmap_common::cvt::{Centroids, CvtProgress};
 use gaitmap_common::engine::MapElites;
 use gaitmap_common::sim::{SimSettings, Simulator};
+use gaitmap_common::token::Token;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -76,6 +77,8 @@ pub struct Workers {
     pub lease_time: Duration,
     /// A checkpoint is written at the first generation boundary this long after the last one.
     pub checkpoint_every: Duration,
+    /// The bearer token remote workers must present.
+    pub token: Option<Token>,
 }
 
 /// Evaluations per chunk (the paper's scheme: 10 genomes per worker request).
@@ -181,6 +184,7 @@ fn drive(
             coordinator.clone(),
             config.task,
             config.duration,
+            workers.token.clone(),
         )?),
         None => None,
     };

@@ -17,6 +17,7 @@ use gaitmap_common::archive::TextMap;
 use gaitmap_common::cvt::{reference_file_name, Centroids, CvtParams};
 use gaitmap_common::files::write_atomic;
 use gaitmap_common::quality;
+use gaitmap_common::token::Token;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -121,6 +122,13 @@ struct WorkerArgs {
     /// (0: every generation). SIGTERM or Ctrl-C always writes one before exiting.
     #[arg(long, default_value_t = 300.0, value_parser = non_negative_seconds)]
     checkpoint_seconds: f64,
+    /// A file holding the bearer token workers must present (default: the GAITMAP_TOKEN
+    /// environment variable; the token is never taken from the command line).
+    #[arg(long)]
+    token_file: Option<PathBuf>,
+    /// Allow listening beyond loopback without a token (only on a network you trust).
+    #[arg(long)]
+    insecure: bool,
 }
 
 impl WorkerArgs {
@@ -133,11 +141,16 @@ impl WorkerArgs {
         if local == 0 && self.listen.is_none() {
             anyhow::bail!("--local-workers 0 without --listen: nothing would evaluate the genomes");
         }
+        let token = Token::load(self.token_file.as_deref()).map_err(anyhow::Error::msg)?;
+        if let Some(addr) = self.listen {
+            server::check_exposure(addr, token.as_ref(), self.insecure)?;
+        }
         Ok(build::Workers {
             local,
             listen: self.listen,
             lease_time: Duration::from_secs_f64(self.lease_seconds),
             checkpoint_every: Duration::from_secs_f64(self.checkpoint_seconds),
+            token,
         })
     }
 }

@@ -4,6 +4,7 @@ use crate::coordinator::Coordinator;
 use crate::service::EvaluationService;
 use anyhow::{Context, Result};
 use gaitmap_common::tasks::Task;
+use gaitmap_common::token::Token;
 use gaitmap_proto::evaluation_server::EvaluationServer;
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -25,6 +26,7 @@ pub fn spawn(
     coordinator: Arc<Coordinator>,
     task: Task,
     duration: f64,
+    token: Option<Token>,
 ) -> Result<Server> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -41,6 +43,8 @@ pub fn spawn(
         duration,
     })
     .max_decoding_message_size(MAX_MESSAGE_BYTES);
+    let service =
+        tonic::service::interceptor::InterceptedService::new(service, RequireToken(token));
     let thread = std::thread::spawn(move || {
         runtime.block_on(async move {
             let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
@@ -60,6 +64,41 @@ pub fn spawn(
         stop: Some(stop),
         thread: Some(thread),
     })
+}
+
+/// Refuses calls whose `authorization` header does not carry the run's token (when it has one).
+#[derive(Clone)]
+struct RequireToken(Option<Token>);
+
+impl tonic::service::Interceptor for RequireToken {
+    fn call(&mut self, request: tonic::Request<()>) -> Result<tonic::Request<()>, tonic::Status> {
+        let Some(token) = &self.0 else {
+            return Ok(request);
+        };
+        let presented = request
+            .metadata()
+            .get("authorization")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default();
+        if token.accepts(presented) {
+            Ok(request)
+        } else {
+            Err(tonic::Status::unauthenticated(
+                "missing or wrong token: set GAITMAP_TOKEN or --token-file to the master's token",
+            ))
+        }
+    }
+}
+
+/// Refuses to serve beyond loopback without a token unless the user said `insecure`.
+pub fn check_exposure(addr: SocketAddr, token: Option<&Token>, insecure: bool) -> Result<()> {
+    if !addr.ip().is_loopback() && token.is_none() && !insecure {
+        anyhow::bail!(
+            "refusing to listen on {addr} without a token: anyone who can reach it could feed the run; \
+             set GAITMAP_TOKEN or --token-file, or pass --insecure on a trusted network"
+        );
+    }
+    Ok(())
 }
 
 impl Server {

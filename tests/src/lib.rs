@@ -46,9 +46,22 @@ pub struct Process {
 impl Process {
     /// Starts `binary` with `args`, output to `log`.
     pub fn start(binary: &Path, args: &[&str], log: &Path) -> Process {
+        Process::start_with_env(binary, args, log, &[])
+    }
+
+    /// Starts `binary` with `args` and extra environment variables, output to `log`.
+    pub fn start_with_env(
+        binary: &Path,
+        args: &[&str],
+        log: &Path,
+        env: &[(&str, &str)],
+    ) -> Process {
         let out = std::fs::File::create(log).expect("log file");
         let child = Command::new(binary)
             .args(args)
+            // A token in the developer's environment must not leak into the tests.
+            .env_remove("GAITMAP_TOKEN")
+            .envs(env.iter().copied())
             .stdout(out.try_clone().expect("log file"))
             .stderr(out)
             .stdin(Stdio::null())

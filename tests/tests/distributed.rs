@@ -281,3 +281,98 @@ fn bad_clients_are_refused_and_the_run_goes_on() {
     let summary = String::from_utf8(read(&dir.join("remote/summary.json"))).unwrap();
     assert!(summary.contains("\"rejected_results\": 3"), "{summary}");
 }
+
+#[test]
+fn only_workers_with_the_token_may_join() {
+    let dir = scratch("token");
+    let token = "correct-horse-battery-staple";
+    let port = free_port();
+    let out = dir.join("remote");
+    let listen = format!("127.0.0.1:{port}");
+    let cache = dir.join("cache");
+    let args = [
+        "run",
+        "--task",
+        "rastrigin",
+        "--niches",
+        "100",
+        "--budget",
+        "1000",
+        "--batch-size",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+        "--listen",
+        &listen,
+    ];
+    let mut master = Process::start_with_env(
+        &binary("gaitmap-master"),
+        &args,
+        &dir.join("master.log"),
+        &[("GAITMAP_TOKEN", token)],
+    );
+    wait_for_port(port, Duration::from_secs(60));
+    let url = format!("http://127.0.0.1:{port}");
+
+    let wrong = dir.join("wrong-token");
+    std::fs::write(&wrong, "not-the-token-at-all").unwrap();
+    let refused = std::process::Command::new(binary("gaitmap-worker"))
+        .args(["--master", &url, "--token-file", wrong.to_str().unwrap()])
+        .env_remove("GAITMAP_TOKEN")
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr
+            .lines()
+            .last()
+            .unwrap()
+            .contains("missing or wrong token"),
+        "{stderr}"
+    );
+    let none = std::process::Command::new(binary("gaitmap-worker"))
+        .args(["--master", &url])
+        .env_remove("GAITMAP_TOKEN")
+        .output()
+        .unwrap();
+    assert!(!none.status.success());
+
+    let right = dir.join("token");
+    std::fs::write(&right, format!("{token}\n")).unwrap();
+    let _worker = Process::start(
+        &binary("gaitmap-worker"),
+        &["--master", &url, "--token-file", right.to_str().unwrap()],
+        &dir.join("w.log"),
+    );
+    finish(&mut master, &dir);
+    assert!(out.join("archive_1000.dat").exists());
+}
+
+#[test]
+fn listening_beyond_loopback_needs_a_token_or_insecure() {
+    let dir = scratch("exposure");
+    let out = std::process::Command::new(binary("gaitmap-master"))
+        .args([
+            "run",
+            "--task",
+            "rastrigin",
+            "--listen",
+            "0.0.0.0:0",
+            "--out",
+            dir.join("r").to_str().unwrap(),
+        ])
+        .env_remove("GAITMAP_TOKEN")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("refusing to listen on 0.0.0.0:0 without a token"),
+        "{stderr}"
+    );
+    assert!(!dir.join("r").exists(), "nothing was written");
+}

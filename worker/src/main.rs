@@ -33,12 +33,33 @@ struct Cli {
     /// A name for the master's logs (default: host name and process id).
     #[arg(long)]
     name: Option<String>,
+    /// A file holding the master's bearer token (default: the GAITMAP_TOKEN environment variable).
+    #[arg(long)]
+    token_file: Option<std::path::PathBuf>,
     /// Give up when the master cannot be reached for this many seconds.
     #[arg(long, default_value_t = 300)]
     give_up_after: u64,
 }
 
-type Client = EvaluationClient<Channel>;
+/// Adds the bearer token to every call.
+#[derive(Clone)]
+struct Auth(Option<tonic::metadata::MetadataValue<tonic::metadata::Ascii>>);
+
+impl tonic::service::Interceptor for Auth {
+    fn call(
+        &mut self,
+        mut request: tonic::Request<()>,
+    ) -> Result<tonic::Request<()>, tonic::Status> {
+        if let Some(value) = &self.0 {
+            request
+                .metadata_mut()
+                .insert("authorization", value.clone());
+        }
+        Ok(request)
+    }
+}
+
+type Client = EvaluationClient<tonic::service::interceptor::InterceptedService<Channel, Auth>>;
 
 fn main() -> std::process::ExitCode {
     tracing_subscriber::fmt()
@@ -68,12 +89,17 @@ fn main() -> std::process::ExitCode {
 }
 
 /// Connects, retrying with exponential back-off up to `give_up`.
-async fn connect(url: &str, give_up: Duration) -> Result<Client> {
+async fn connect(url: &str, give_up: Duration, auth: Auth) -> Result<Client> {
+    let endpoint = Channel::from_shared(url.to_string())
+        .with_context(|| format!("{url:?} is not a master address (e.g. http://host:50051)"))?;
     let start = tokio::time::Instant::now();
     let mut delay = Duration::from_millis(100);
     loop {
-        match EvaluationClient::connect(url.to_string()).await {
-            Ok(client) => return Ok(client.max_decoding_message_size(4 * 1024 * 1024)),
+        match endpoint.connect().await {
+            Ok(channel) => {
+                return Ok(EvaluationClient::with_interceptor(channel, auth)
+                    .max_decoding_message_size(4 * 1024 * 1024))
+            }
             Err(e) if start.elapsed() < give_up => {
                 tracing::warn!(error = %e, retry_in = ?delay, "master not reachable");
                 tokio::time::sleep(delay).await;
@@ -99,7 +125,17 @@ async fn run(cli: Cli) -> Result<()> {
     })
     .await??;
 
-    let mut client: Client = connect(&cli.master, give_up).await?;
+    let token = gaitmap_common::token::Token::load(cli.token_file.as_deref())
+        .map_err(anyhow::Error::msg)?;
+    let auth = Auth(match token {
+        Some(t) => Some(
+            t.header()
+                .parse()
+                .context("the token is not a valid header value")?,
+        ),
+        None => None,
+    });
+    let mut client: Client = connect(&cli.master, give_up, auth).await?;
     let join = client
         .join(pb::JoinRequest {
             name: name.clone(),
