@@ -7,6 +7,7 @@ use crate::config::RunConfig;
 use crate::coordinator::{local_worker, Coordinator};
 use crate::run_dir::RunDir;
 use crate::server;
+use crate::service::Published;
 use anyhow::{bail, Context, Result};
 use gaitmap_common::cvt::{Centroids, CvtProgress};
 use gaitmap_common::engine::MapElites;
@@ -178,6 +179,13 @@ fn drive(
         workers.lease_time,
         fingerprint.clone(),
     ));
+    let publish = |engine: &MapElites, finished: bool| Published {
+        archive: Arc::new(engine.archive().clone()),
+        evaluations: engine.evaluations(),
+        generation: engine.generation(),
+        finished,
+    };
+    let published = Arc::new(std::sync::RwLock::new(publish(&engine, false)));
     let server = match workers.listen {
         Some(addr) => Some(server::spawn(
             addr,
@@ -185,6 +193,8 @@ fn drive(
             config.task,
             config.duration,
             workers.token.clone(),
+            published.clone(),
+            config.to_toml(),
         )?),
         None => None,
     };
@@ -229,6 +239,10 @@ fn drive(
                     return save(&run_dir, &engine, Some(genomes)).map(Some);
                 };
                 let report = engine.insert(&genomes, &results);
+                if workers.listen.is_some() {
+                    *published.write().unwrap_or_else(|p| p.into_inner()) =
+                        publish(&engine, engine.is_done());
+                }
                 run_dir.log(&report.log_line())?;
                 if report.dump_due {
                     run_dir.dump(engine.archive(), report.evaluations)?;

@@ -9,6 +9,7 @@ mod coordinator;
 mod run_dir;
 mod server;
 mod service;
+mod status;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -49,6 +50,11 @@ enum Command {
         after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one."
     )]
     Resume(ResumeArgs),
+    /// Ask a running master how its run is going (evaluations, elites, best), as JSON.
+    #[command(
+        after_help = "Example:\n  gaitmap-master status http://127.0.0.1:50051\n\nThe token, if the master has one, comes from GAITMAP_TOKEN or --token-file."
+    )]
+    Status(StatusArgs),
     /// Compute CVT centroids and write them in the reference format.
     #[command(
         after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
@@ -161,6 +167,15 @@ struct ResumeArgs {
     dir: PathBuf,
     #[command(flatten)]
     workers: WorkerArgs,
+}
+
+#[derive(Args)]
+struct StatusArgs {
+    /// The master's address, e.g. http://127.0.0.1:50051.
+    url: String,
+    /// A file holding the master's token (default: GAITMAP_TOKEN).
+    #[arg(long)]
+    token_file: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -444,6 +459,9 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(args) => run(args),
         Command::Resume(args) => resume(args),
+        Command::Status(args) => Token::load(args.token_file.as_deref())
+            .map_err(anyhow::Error::msg)
+            .and_then(|token| status::status(&args.url, token)),
         Command::Cvt(args) => cvt(args),
         Command::Quality(args) => quality_cmd(args),
         Command::Progress(args) => progress_cmd(args),

@@ -1,10 +1,11 @@
 //! Runs the gRPC services on a tokio runtime of their own, beside the synchronous run loop.
 
 use crate::coordinator::Coordinator;
-use crate::service::EvaluationService;
+use crate::service::{ArchiveService, EvaluationService, Published};
 use anyhow::{Context, Result};
 use gaitmap_common::tasks::Task;
 use gaitmap_common::token::Token;
+use gaitmap_proto::archive_server::ArchiveServer;
 use gaitmap_proto::evaluation_server::EvaluationServer;
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -27,6 +28,8 @@ pub fn spawn(
     task: Task,
     duration: f64,
     token: Option<Token>,
+    published: Arc<std::sync::RwLock<Published>>,
+    config: String,
 ) -> Result<Server> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -44,12 +47,17 @@ pub fn spawn(
     })
     .max_decoding_message_size(MAX_MESSAGE_BYTES);
     let service =
-        tonic::service::interceptor::InterceptedService::new(service, RequireToken(token));
+        tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()));
+    let archive = tonic::service::interceptor::InterceptedService::new(
+        ArchiveServer::new(ArchiveService { published, config }),
+        RequireToken(token),
+    );
     let thread = std::thread::spawn(move || {
         runtime.block_on(async move {
             let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
             let result = tonic::transport::Server::builder()
                 .add_service(service)
+                .add_service(archive)
                 .serve_with_incoming_shutdown(incoming, async {
                     let _ = stopped.await;
                 })

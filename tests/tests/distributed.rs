@@ -376,3 +376,92 @@ fn listening_beyond_loopback_needs_a_token_or_insecure() {
     );
     assert!(!dir.join("r").exists(), "nothing was written");
 }
+
+#[test]
+fn the_archive_can_be_read_while_the_map_is_built() {
+    let dir = scratch("archive-service");
+    let port = free_port();
+    let flags = run_flags(
+        "rastrigin",
+        "200",
+        "100000",
+        "100",
+        &["--local-workers", "1"],
+    );
+    let mut master = remote_master(&dir, &flags, port, "60");
+    let url = format!("http://127.0.0.1:{port}");
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    runtime.block_on(async {
+        let mut client = pb::archive_client::ArchiveClient::connect(url.clone())
+            .await
+            .unwrap();
+        let info = loop {
+            let info = client.info(pb::InfoRequest {}).await.unwrap().into_inner();
+            if info.elites > 10 {
+                break info;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        };
+        assert_eq!(
+            (info.niches, info.descriptor_dim, info.genome_len),
+            (200, 6, 32)
+        );
+        assert!(
+            info.config.contains("task = \"rastrigin\""),
+            "{}",
+            info.config
+        );
+        let mut stream = client
+            .elites(pb::ElitesRequest {})
+            .await
+            .unwrap()
+            .into_inner();
+        let mut elites = Vec::new();
+        while let Some(elite) = stream.message().await.unwrap() {
+            elites.push(elite);
+        }
+        assert!(
+            elites.len() >= info.elites as usize,
+            "{} elites streamed, {} announced",
+            elites.len(),
+            info.elites
+        );
+        let first = &elites[0];
+        assert_eq!(
+            (
+                first.centroid.len(),
+                first.descriptor.len(),
+                first.genome.len()
+            ),
+            (6, 6, 32)
+        );
+        let again = client
+            .get_elite(pb::GetEliteRequest { niche: first.niche })
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(again.niche, first.niche);
+        assert!(
+            again.performance >= first.performance,
+            "an elite is only ever replaced by a better one"
+        );
+        let missing = client
+            .get_elite(pb::GetEliteRequest { niche: 5000 })
+            .await
+            .unwrap_err();
+        assert_eq!(missing.code(), tonic::Code::InvalidArgument);
+    });
+    let status = std::process::Command::new(binary("gaitmap-master"))
+        .args(["status", &url])
+        .env_remove("GAITMAP_TOKEN")
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains("\"niches\": 200"), "{text}");
+    master.kill();
+}
