@@ -401,13 +401,7 @@ impl TextMap {
                 line: n + 1,
                 why,
             };
-            let values: Vec<f64> = line
-                .split_whitespace()
-                .map(|v| {
-                    v.parse::<f64>()
-                        .map_err(|_| err(format!("{v:?} is not a number")))
-                })
-                .collect::<Result<_, _>>()?;
+            let values = crate::numbers::parse_line(line).map_err(err)?;
             match columns {
                 None if values.len() <= 1 + 2 * dim => {
                     return Err(err(format!(

@@ -13,6 +13,7 @@ pub mod gaits;
 pub mod genome;
 pub mod hash;
 pub mod kinematics;
+pub mod numbers;
 pub mod quality;
 pub mod robot;
 pub mod sim;

@@ -94,13 +94,7 @@ impl Centroids {
                 line: n + 1,
                 why,
             };
-            let values: Vec<f64> = line
-                .split_whitespace()
-                .map(|v| {
-                    v.parse::<f64>()
-                        .map_err(|_| format(format!("{v:?} is not a number")))
-                })
-                .collect::<Result<_, _>>()?;
+            let values = crate::numbers::parse_line(line).map_err(format)?;
             if values.iter().any(|v| !v.is_finite()) {
                 return Err(format("a value is not finite".into()));
             }
