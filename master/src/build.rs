@@ -5,6 +5,7 @@
 use crate::checkpoint::{self, Checkpoint};
 use crate::config::RunConfig;
 use crate::coordinator::{local_worker, Coordinator};
+use crate::http;
 use crate::run_dir::RunDir;
 use crate::server;
 use crate::service::Published;
@@ -74,6 +75,8 @@ pub struct Workers {
     pub local: usize,
     /// Serve the evaluation service here for remote workers.
     pub listen: Option<std::net::SocketAddr>,
+    /// Serve /metrics and /status here.
+    pub http: Option<std::net::SocketAddr>,
     /// How long a lease lasts without a heartbeat.
     pub lease_time: Duration,
     /// A checkpoint is written at the first generation boundary this long after the last one.
@@ -186,6 +189,18 @@ fn drive(
         finished,
     };
     let published = Arc::new(std::sync::RwLock::new(publish(&engine, false)));
+    if let Some(addr) = workers.http {
+        http::spawn(
+            addr,
+            http::Sources {
+                published: published.clone(),
+                coordinator: coordinator.clone(),
+                evaluations_at_start: engine.evaluations(),
+                started: Instant::now(),
+                total_evaluations: config.engine.total_evaluations(),
+            },
+        )?;
+    }
     let server = match workers.listen {
         Some(addr) => Some(server::spawn(
             addr,
@@ -239,7 +254,7 @@ fn drive(
                     return save(&run_dir, &engine, Some(genomes)).map(Some);
                 };
                 let report = engine.insert(&genomes, &results);
-                if workers.listen.is_some() {
+                if workers.listen.is_some() || workers.http.is_some() {
                     *published.write().unwrap_or_else(|p| p.into_inner()) =
                         publish(&engine, engine.is_done());
                 }

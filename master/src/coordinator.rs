@@ -205,6 +205,11 @@ impl Coordinator {
         released
     }
 
+    /// Registered workers.
+    pub fn worker_count(&self) -> usize {
+        self.lock().workers.len()
+    }
+
     /// Malformed submissions so far.
     pub fn rejected(&self) -> u64 {
         self.lock().rejected

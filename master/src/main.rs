@@ -6,6 +6,7 @@ mod build;
 mod checkpoint;
 mod config;
 mod coordinator;
+mod http;
 mod run_dir;
 mod server;
 mod service;
@@ -118,6 +119,9 @@ struct WorkerArgs {
     /// (e.g. 127.0.0.1:50051). With it, no in-process workers run unless --local-workers says so.
     #[arg(long)]
     listen: Option<std::net::SocketAddr>,
+    /// Serve /metrics (Prometheus) and /status (JSON) over HTTP here, e.g. 127.0.0.1:9090.
+    #[arg(long)]
+    http: Option<std::net::SocketAddr>,
     /// In-process worker threads (default: all cores without --listen, none with it).
     #[arg(long)]
     local_workers: Option<usize>,
@@ -154,6 +158,7 @@ impl WorkerArgs {
         Ok(build::Workers {
             local,
             listen: self.listen,
+            http: self.http,
             lease_time: Duration::from_secs_f64(self.lease_seconds),
             checkpoint_every: Duration::from_secs_f64(self.checkpoint_seconds),
             token,

@@ -40,6 +40,8 @@ fn main() {
             &niches.to_string(),
             "--budget",
             &budget.to_string(),
+            "--batch-size",
+            "2390",
             "--out",
             out.to_str().unwrap(),
             "--cvt-cache",

@@ -465,3 +465,79 @@ fn the_archive_can_be_read_while_the_map_is_built() {
     assert!(text.contains("\"niches\": 200"), "{text}");
     master.kill();
 }
+
+/// A plain HTTP GET over loopback, returning the response body.
+fn http_get(port: u16, path: &str) -> String {
+    use std::io::{Read, Write};
+    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    write!(
+        stream,
+        "GET {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n"
+    )
+    .unwrap();
+    let mut response = String::new();
+    stream.read_to_string(&mut response).unwrap();
+    assert!(response.starts_with("HTTP/1.1 200"), "{response}");
+    response
+        .split("\r\n\r\n")
+        .nth(1)
+        .unwrap_or_default()
+        .to_string()
+}
+
+#[test]
+fn metrics_and_status_over_http() {
+    let dir = scratch("http");
+    let port = free_port();
+    let http = format!("127.0.0.1:{port}");
+    let out = dir.join("run");
+    let cache = dir.join("cache");
+    let args = [
+        "run",
+        "--task",
+        "rastrigin",
+        "--niches",
+        "200",
+        "--budget",
+        "200000",
+        "--batch-size",
+        "100",
+        "--threads",
+        "2",
+        "--http",
+        &http,
+        "--out",
+        out.to_str().unwrap(),
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+    ];
+    let mut master = Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
+    wait_for_port(port, Duration::from_secs(60));
+    let status = loop {
+        let body = http_get(port, "/status");
+        if body.contains("\"elites\":") && !body.contains("\"evaluations\":0,") {
+            break body;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(
+        status.contains("\"niches\":200") && status.contains("\"workers\":2"),
+        "{status}"
+    );
+    let metrics = http_get(port, "/metrics");
+    assert!(
+        metrics.contains("# TYPE gaitmap_evaluations_total counter"),
+        "{metrics}"
+    );
+    let evaluations: f64 = metrics
+        .lines()
+        .find_map(|l| l.strip_prefix("gaitmap_evaluations_total "))
+        .expect("the evaluation counter")
+        .parse()
+        .unwrap();
+    assert!(
+        evaluations > 0.0 && evaluations % 100.0 == 0.0,
+        "{evaluations}"
+    );
+    master.kill();
+}
