@@ -99,6 +99,9 @@ struct RunArgs {
     /// Genomes per generation.
     #[arg(long)]
     batch_size: Option<usize>,
+    /// Evaluations between archive dumps (archive_{n}.dat; the final one is always written).
+    #[arg(long)]
+    dump_period: Option<u64>,
     /// Seconds of walking per evaluation.
     #[arg(long)]
     duration: Option<f64>,
@@ -302,6 +305,9 @@ fn run(args: &RunArgs) -> Result<()> {
     }
     if let Some(batch) = args.batch_size {
         config.engine.batch_size = batch;
+    }
+    if let Some(period) = args.dump_period {
+        config.engine.dump_period = period;
     }
     if let Some(duration) = args.duration {
         config.duration = duration;

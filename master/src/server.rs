@@ -54,7 +54,16 @@ pub fn spawn(
     );
     let thread = std::thread::spawn(move || {
         runtime.block_on(async move {
-            let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
+            // Small request/response messages: without TCP_NODELAY, Nagle's algorithm and delayed
+            // acknowledgements add tens of milliseconds to every call.
+            let incoming = tokio_stream::StreamExt::map(
+                tokio_stream::wrappers::TcpListenerStream::new(listener),
+                |s| {
+                    s.inspect(|s| {
+                        let _ = s.set_nodelay(true);
+                    })
+                },
+            );
             let result = tonic::transport::Server::builder()
                 .add_service(service)
                 .add_service(archive)

@@ -9,6 +9,9 @@ use gaitmap_proto as pb;
 use std::sync::Arc;
 use tonic::{Request, Response, Status};
 
+/// How long a lease request waits for work before answering empty-handed.
+pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
+
 /// Most chunks one lease request may ask for.
 pub const MAX_CHUNKS_PER_LEASE: u32 = 64;
 
@@ -63,7 +66,20 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
                 "max_chunks must be 1 to {MAX_CHUNKS_PER_LEASE}"
             )));
         }
-        let (leases, finished) = self.coordinator.lease(r.worker_id, r.max_chunks as usize);
+        // Long poll: with nothing to hand out, wait (off the async threads) until the next
+        // generation starts or the run ends, so workers never sleep through a boundary.
+        let mut attempt = self.coordinator.lease(r.worker_id, r.max_chunks as usize);
+        if attempt.0.is_empty() && !attempt.1 {
+            let coordinator = self.coordinator.clone();
+            let (worker, max) = (r.worker_id, r.max_chunks as usize);
+            attempt = tokio::task::spawn_blocking(move || {
+                coordinator.wait_for_change(LONG_POLL);
+                coordinator.lease(worker, max)
+            })
+            .await
+            .map_err(|e| Status::internal(format!("lease wait failed: {e}")))?;
+        }
+        let (leases, finished) = attempt;
         let chunks: Vec<pb::Chunk> = leases
             .into_iter()
             .map(|l| pb::Chunk {
@@ -72,15 +88,11 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
                 genomes: l.genomes,
             })
             .collect();
-        let retry_after_s = if chunks.is_empty() && !finished {
-            0.05
-        } else {
-            0.0
-        };
+        // The long poll already waited: an empty answer may be retried at once.
         Ok(Response::new(pb::LeaseReply {
             chunks,
             finished,
-            retry_after_s,
+            retry_after_s: 0.0,
         }))
     }
 

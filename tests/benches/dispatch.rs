@@ -42,6 +42,8 @@ fn main() {
             &budget.to_string(),
             "--batch-size",
             "2390",
+            "--dump-period",
+            "1000000000",
             "--out",
             out.to_str().unwrap(),
             "--cvt-cache",

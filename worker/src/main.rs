@@ -203,11 +203,12 @@ async fn run(cli: Cli) -> Result<()> {
         tokio::spawn(async move {
             let mut failing_since: Option<tokio::time::Instant> = None;
             loop {
-                let free = to_evaluate.capacity();
-                if free == 0 {
-                    tokio::time::sleep(Duration::from_millis(20)).await;
-                    continue;
-                }
+                // Wait for room in the buffer, then ask for as many chunks as fit.
+                let Ok(permit) = to_evaluate.reserve().await else {
+                    return anyhow::Ok(());
+                };
+                let free = to_evaluate.capacity() + 1;
+                drop(permit);
                 let reply = client
                     .clone()
                     .lease(pb::LeaseRequest {
