@@ -204,9 +204,11 @@ fn drive(
     let server = match workers.listen {
         Some(addr) => Some(server::spawn(
             addr,
-            coordinator.clone(),
-            config.task,
-            config.duration,
+            Some(server::Evaluation {
+                coordinator: coordinator.clone(),
+                task: config.task,
+                duration: config.duration,
+            }),
             workers.token.clone(),
             published.clone(),
             config.to_toml(),

@@ -8,6 +8,7 @@ mod config;
 mod coordinator;
 mod http;
 mod run_dir;
+mod serve;
 mod server;
 mod service;
 mod status;
@@ -56,6 +57,11 @@ enum Command {
         after_help = "Example:\n  gaitmap-master status http://127.0.0.1:50051\n\nThe token, if the master has one, comes from GAITMAP_TOKEN or --token-file."
     )]
     Status(StatusArgs),
+    /// Serve a finished map through the archive service (for remote adaptation clients).
+    #[command(
+        after_help = "Examples:\n  gaitmap-master serve runs/20k-1/archive_40001430.dat --centroids runs/20k-1/centroids_20000_6.dat\n  gaitmap-master serve map.bin --listen 0.0.0.0:50051     # needs GAITMAP_TOKEN or --insecure"
+    )]
+    Serve(ServeArgs),
     /// Compute CVT centroids and write them in the reference format.
     #[command(
         after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
@@ -175,6 +181,31 @@ struct ResumeArgs {
     dir: PathBuf,
     #[command(flatten)]
     workers: WorkerArgs,
+}
+
+#[derive(Args)]
+struct ServeArgs {
+    /// The map: a binary archive, or an archive in the reference text format.
+    map: PathBuf,
+    /// The centroid file of a text map.
+    #[arg(long)]
+    centroids: Option<PathBuf>,
+    /// Where to listen.
+    #[arg(long, default_value = "127.0.0.1:50051")]
+    listen: std::net::SocketAddr,
+    /// A file holding the token clients must present (default: GAITMAP_TOKEN).
+    #[arg(long)]
+    token_file: Option<PathBuf>,
+    /// Allow listening beyond loopback without a token.
+    #[arg(long)]
+    insecure: bool,
+}
+
+fn serve_cmd(args: &ServeArgs) -> Result<()> {
+    let token = Token::load(args.token_file.as_deref()).map_err(anyhow::Error::msg)?;
+    server::check_exposure(args.listen, token.as_ref(), args.insecure)?;
+    let archive = serve::load_map(&args.map, args.centroids.as_deref())?;
+    serve::serve(archive, args.listen, token, &STOP)
 }
 
 #[derive(Args)]
@@ -473,6 +504,7 @@ fn main() -> ExitCode {
         Command::Status(args) => Token::load(args.token_file.as_deref())
             .map_err(anyhow::Error::msg)
             .and_then(|token| status::status(&args.url, token)),
+        Command::Serve(args) => serve_cmd(args),
         Command::Cvt(args) => cvt(args),
         Command::Quality(args) => quality_cmd(args),
         Command::Progress(args) => progress_cmd(args),

@@ -21,12 +21,18 @@ pub struct Server {
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
-/// Starts serving on `addr` (binding before returning, so a taken port is reported here).
+/// The evaluation service's settings, when the server hands out work.
+pub struct Evaluation {
+    pub coordinator: Arc<Coordinator>,
+    pub task: Task,
+    pub duration: f64,
+}
+
+/// Starts serving on `addr` (binding before returning, so a taken port is reported here): the
+/// archive service always, the evaluation service when `evaluation` is given.
 pub fn spawn(
     addr: SocketAddr,
-    coordinator: Arc<Coordinator>,
-    task: Task,
-    duration: f64,
+    evaluation: Option<Evaluation>,
     token: Option<Token>,
     published: Arc<std::sync::RwLock<Published>>,
     config: String,
@@ -40,14 +46,15 @@ pub fn spawn(
         .block_on(tokio::net::TcpListener::bind(addr))
         .with_context(|| format!("cannot listen on {addr}: is another master running there?"))?;
     let (stop, stopped) = oneshot::channel::<()>();
-    let service = EvaluationServer::new(EvaluationService {
-        coordinator,
-        task,
-        duration,
-    })
-    .max_decoding_message_size(MAX_MESSAGE_BYTES);
-    let service =
-        tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()));
+    let service = evaluation.map(|e| {
+        let service = EvaluationServer::new(EvaluationService {
+            coordinator: e.coordinator,
+            task: e.task,
+            duration: e.duration,
+        })
+        .max_decoding_message_size(MAX_MESSAGE_BYTES);
+        tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()))
+    });
     let archive = tonic::service::interceptor::InterceptedService::new(
         ArchiveServer::new(ArchiveService { published, config }),
         RequireToken(token),
@@ -65,7 +72,7 @@ pub fn spawn(
                 },
             );
             let result = tonic::transport::Server::builder()
-                .add_service(service)
+                .add_optional_service(service)
                 .add_service(archive)
                 .serve_with_incoming_shutdown(incoming, async {
                     let _ = stopped.await;
@@ -76,7 +83,7 @@ pub fn spawn(
             }
         });
     });
-    tracing::info!(%addr, "serving the evaluation service");
+    tracing::info!(%addr, "serving gRPC");
     Ok(Server {
         stop: Some(stop),
         thread: Some(thread),

@@ -541,3 +541,57 @@ fn metrics_and_status_over_http() {
     );
     master.kill();
 }
+
+#[test]
+fn a_finished_map_is_served_to_remote_clients() {
+    let dir = scratch("serve");
+    let flags = run_flags("rastrigin", "100", "2000", "100", &[]);
+    local_run(&dir, &flags);
+    let map = dir.join("local/archive_2000.dat");
+    let lines = std::fs::read_to_string(&map).unwrap().lines().count();
+    let port = free_port();
+    let listen = format!("127.0.0.1:{port}");
+    let centroids = dir.join("local/centroids_100_6.dat");
+    let args = [
+        "serve",
+        map.to_str().unwrap(),
+        "--centroids",
+        centroids.to_str().unwrap(),
+        "--listen",
+        &listen,
+    ];
+    let mut server = Process::start(&binary("gaitmap-master"), &args, &dir.join("serve.log"));
+    wait_for_port(port, Duration::from_secs(30));
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    runtime.block_on(async {
+        let mut client = pb::archive_client::ArchiveClient::connect(format!("http://{listen}"))
+            .await
+            .unwrap();
+        let info = client.info(pb::InfoRequest {}).await.unwrap().into_inner();
+        assert_eq!(
+            (info.niches, info.elites as usize, info.finished),
+            (100, lines, true)
+        );
+        let mut stream = client
+            .elites(pb::ElitesRequest {})
+            .await
+            .unwrap()
+            .into_inner();
+        let mut count = 0;
+        while let Some(elite) = stream.message().await.unwrap() {
+            assert_eq!(elite.genome.len(), 32);
+            count += 1;
+        }
+        assert_eq!(count, lines);
+    });
+    server.kill();
+    // A text map without its centroids is a clear one-line error.
+    let out = std::process::Command::new(binary("gaitmap-master"))
+        .args(["serve", map.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("give its centroid file with --centroids")
+    );
+}
