@@ -13,7 +13,6 @@ use anyhow::{bail, Context, Result};
 use gaitmap_common::cvt::{Centroids, CvtProgress};
 use gaitmap_common::engine::MapElites;
 use gaitmap_common::sim::{SimSettings, Simulator};
-use gaitmap_common::token::Token;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -81,8 +80,8 @@ pub struct Workers {
     pub lease_time: Duration,
     /// A checkpoint is written at the first generation boundary this long after the last one.
     pub checkpoint_every: Duration,
-    /// The bearer token remote workers must present.
-    pub token: Option<Token>,
+    /// The token and TLS identity remote workers and clients meet.
+    pub access: server::Access,
 }
 
 /// Evaluations per chunk (the paper's scheme: 10 genomes per worker request).
@@ -209,7 +208,7 @@ fn drive(
                 task: config.task,
                 duration: config.duration,
             }),
-            workers.token.clone(),
+            workers.access.clone(),
             published.clone(),
             config.to_toml(),
         )?),

@@ -148,6 +148,28 @@ struct WorkerArgs {
     /// Allow listening beyond loopback without a token (only on a network you trust).
     #[arg(long)]
     insecure: bool,
+    #[command(flatten)]
+    tls: TlsArgs,
+}
+
+/// TLS for the gRPC services.
+#[derive(Args)]
+struct TlsArgs {
+    /// The server's TLS certificate chain (PEM); with --tls-key, clients must use https://.
+    #[arg(long, requires = "tls_key")]
+    tls_cert: Option<PathBuf>,
+    /// The server's TLS private key (PEM).
+    #[arg(long, requires = "tls_cert")]
+    tls_key: Option<PathBuf>,
+}
+
+impl TlsArgs {
+    fn load(&self) -> Result<Option<server::Tls>> {
+        match (&self.tls_cert, &self.tls_key) {
+            (Some(cert), Some(key)) => Ok(Some(server::Tls::load(cert, key)?)),
+            _ => Ok(None),
+        }
+    }
 }
 
 impl WorkerArgs {
@@ -170,7 +192,10 @@ impl WorkerArgs {
             http: self.http,
             lease_time: Duration::from_secs_f64(self.lease_seconds),
             checkpoint_every: Duration::from_secs_f64(self.checkpoint_seconds),
-            token,
+            access: server::Access {
+                token,
+                tls: self.tls.load()?,
+            },
         })
     }
 }
@@ -199,13 +224,35 @@ struct ServeArgs {
     /// Allow listening beyond loopback without a token.
     #[arg(long)]
     insecure: bool,
+    #[command(flatten)]
+    tls: TlsArgs,
+}
+
+fn status_cmd(args: &StatusArgs) -> Result<()> {
+    let token = Token::load(args.token_file.as_deref()).map_err(anyhow::Error::msg)?;
+    let ca = match &args.tls_ca {
+        Some(path) => Some(
+            std::fs::read(path)
+                .with_context(|| format!("cannot read the CA certificate {}", path.display()))?,
+        ),
+        None => None,
+    };
+    status::status(&args.url, token, ca)
 }
 
 fn serve_cmd(args: &ServeArgs) -> Result<()> {
     let token = Token::load(args.token_file.as_deref()).map_err(anyhow::Error::msg)?;
     server::check_exposure(args.listen, token.as_ref(), args.insecure)?;
     let archive = serve::load_map(&args.map, args.centroids.as_deref())?;
-    serve::serve(archive, args.listen, token, &STOP)
+    serve::serve(
+        archive,
+        args.listen,
+        server::Access {
+            token,
+            tls: args.tls.load()?,
+        },
+        &STOP,
+    )
 }
 
 #[derive(Args)]
@@ -215,6 +262,9 @@ struct StatusArgs {
     /// A file holding the master's token (default: GAITMAP_TOKEN).
     #[arg(long)]
     token_file: Option<PathBuf>,
+    /// The PEM certificate of the CA that signed the master's TLS certificate (for https://).
+    #[arg(long)]
+    tls_ca: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -501,9 +551,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(args) => run(args),
         Command::Resume(args) => resume(args),
-        Command::Status(args) => Token::load(args.token_file.as_deref())
-            .map_err(anyhow::Error::msg)
-            .and_then(|token| status::status(&args.url, token)),
+        Command::Status(args) => status_cmd(args),
         Command::Serve(args) => serve_cmd(args),
         Command::Cvt(args) => cvt(args),
         Command::Quality(args) => quality_cmd(args),

@@ -6,7 +6,6 @@ use crate::service::Published;
 use anyhow::{bail, Context, Result};
 use gaitmap_common::archive::{Archive, TextMap};
 use gaitmap_common::cvt::Centroids;
-use gaitmap_common::token::Token;
 use std::net::SocketAddr;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -34,7 +33,7 @@ pub fn load_map(map: &Path, centroids: Option<&Path>) -> Result<Archive> {
 pub fn serve(
     archive: Archive,
     addr: SocketAddr,
-    token: Option<Token>,
+    access: server::Access,
     stop: &AtomicBool,
 ) -> Result<()> {
     let elites = archive.len();
@@ -44,7 +43,7 @@ pub fn serve(
         generation: 0,
         finished: true,
     }));
-    let _server = server::spawn(addr, None, token, published, String::new())?;
+    let _server = server::spawn(addr, None, access, published, String::new())?;
     println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(Duration::from_millis(100));

@@ -28,15 +28,50 @@ pub struct Evaluation {
     pub duration: f64,
 }
 
+/// A TLS identity read from PEM files.
+#[derive(Clone)]
+pub struct Tls {
+    pub certificate: Vec<u8>,
+    pub key: Vec<u8>,
+}
+
+impl Tls {
+    /// Reads the certificate chain and private key (PEM).
+    pub fn load(certificate: &std::path::Path, key: &std::path::Path) -> Result<Tls> {
+        let read = |p: &std::path::Path, what: &str| {
+            std::fs::read(p).with_context(|| format!("cannot read the TLS {what} {}", p.display()))
+        };
+        Ok(Tls {
+            certificate: read(certificate, "certificate")?,
+            key: read(key, "key")?,
+        })
+    }
+}
+
+/// Who may connect and how: the token every call must carry and the TLS identity, if any.
+#[derive(Clone, Default)]
+pub struct Access {
+    pub token: Option<Token>,
+    pub tls: Option<Tls>,
+}
+
 /// Starts serving on `addr` (binding before returning, so a taken port is reported here): the
 /// archive service always, the evaluation service when `evaluation` is given.
 pub fn spawn(
     addr: SocketAddr,
     evaluation: Option<Evaluation>,
-    token: Option<Token>,
+    access: Access,
     published: Arc<std::sync::RwLock<Published>>,
     config: String,
 ) -> Result<Server> {
+    let token = access.token;
+    let mut builder = tonic::transport::Server::builder();
+    if let Some(tls) = access.tls {
+        let identity = tonic::transport::Identity::from_pem(tls.certificate, tls.key);
+        builder = builder
+            .tls_config(tonic::transport::ServerTlsConfig::new().identity(identity))
+            .context("the TLS certificate or key is not usable")?;
+    }
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -71,7 +106,7 @@ pub fn spawn(
                     })
                 },
             );
-            let result = tonic::transport::Server::builder()
+            let result = builder
                 .add_optional_service(service)
                 .add_service(archive)
                 .serve_with_incoming_shutdown(incoming, async {

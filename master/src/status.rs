@@ -5,14 +5,14 @@ use gaitmap_common::token::Token;
 use gaitmap_proto as pb;
 
 /// Prints the run's progress as one JSON object.
-pub fn status(url: &str, token: Option<Token>) -> Result<()> {
+pub fn status(url: &str, token: Option<Token>, ca: Option<Vec<u8>>) -> Result<()> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .context("cannot start the network runtime")?;
     let info = runtime.block_on(async {
-        let channel = tonic::transport::Channel::from_shared(url.to_string())
-            .with_context(|| format!("{url:?} is not a master address (e.g. http://host:50051)"))?
+        let channel = pb::endpoint(url, ca)
+            .map_err(anyhow::Error::msg)?
             .connect()
             .await
             .with_context(|| format!("cannot reach the master at {url}"))?;

@@ -3,7 +3,7 @@
 
 use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
 use gaitmap_proto as pb;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 const RUN_TIMEOUT: Duration = Duration::from_secs(240);
@@ -594,4 +594,112 @@ fn a_finished_map_is_served_to_remote_clients() {
     assert!(
         String::from_utf8_lossy(&out.stderr).contains("give its centroid file with --centroids")
     );
+}
+
+/// A throw-away CA and a certificate for localhost signed by it, made with the openssl CLI.
+fn test_certificates(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new("openssl")
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .expect("the openssl command (Debian package openssl)");
+        assert!(
+            out.status.success(),
+            "openssl {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&[
+        "req",
+        "-x509",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        "ca.key",
+        "-out",
+        "ca.pem",
+        "-days",
+        "2",
+        "-subj",
+        "/CN=gaitmap test CA",
+    ]);
+    run(&[
+        "req",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        "server.key",
+        "-out",
+        "server.csr",
+        "-subj",
+        "/CN=localhost",
+    ]);
+    std::fs::write(
+        dir.join("san.ext"),
+        "subjectAltName=DNS:localhost,IP:127.0.0.1\n",
+    )
+    .unwrap();
+    run(&[
+        "x509",
+        "-req",
+        "-in",
+        "server.csr",
+        "-CA",
+        "ca.pem",
+        "-CAkey",
+        "ca.key",
+        "-CAcreateserial",
+        "-out",
+        "server.pem",
+        "-days",
+        "2",
+        "-extfile",
+        "san.ext",
+    ]);
+    (
+        dir.join("ca.pem"),
+        dir.join("server.pem"),
+        dir.join("server.key"),
+    )
+}
+
+#[test]
+fn workers_reach_a_tls_master_with_a_pinned_ca() {
+    let dir = scratch("tls");
+    let (ca, cert, key) = test_certificates(&dir);
+    let flags = run_flags(
+        "rastrigin",
+        "100",
+        "1000",
+        "100",
+        &[
+            "--tls-cert",
+            cert.to_str().unwrap(),
+            "--tls-key",
+            key.to_str().unwrap(),
+        ],
+    );
+    let port = free_port();
+    let mut master = remote_master(&dir, &flags, port, "60");
+    let https = format!("https://localhost:{port}");
+    // Without the CA the worker says what is missing.
+    let out = std::process::Command::new(binary("gaitmap-worker"))
+        .args(["--master", &https])
+        .output()
+        .unwrap();
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("give the CA certificate"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _worker = Process::start(
+        &binary("gaitmap-worker"),
+        &["--master", &https, "--tls-ca", ca.to_str().unwrap()],
+        &dir.join("w.log"),
+    );
+    finish(&mut master, &dir);
+    assert!(dir.join("remote/archive_1000.dat").exists());
 }

@@ -36,6 +36,9 @@ struct Cli {
     /// A file holding the master's bearer token (default: the GAITMAP_TOKEN environment variable).
     #[arg(long)]
     token_file: Option<std::path::PathBuf>,
+    /// The PEM certificate of the CA that signed the master's TLS certificate (for https://).
+    #[arg(long)]
+    tls_ca: Option<std::path::PathBuf>,
     /// Give up when the master cannot be reached for this many seconds.
     #[arg(long, default_value_t = 300)]
     give_up_after: u64,
@@ -89,9 +92,8 @@ fn main() -> std::process::ExitCode {
 }
 
 /// Connects, retrying with exponential back-off up to `give_up`.
-async fn connect(url: &str, give_up: Duration, auth: Auth) -> Result<Client> {
-    let endpoint = Channel::from_shared(url.to_string())
-        .with_context(|| format!("{url:?} is not a master address (e.g. http://host:50051)"))?;
+async fn connect(url: &str, ca: Option<Vec<u8>>, give_up: Duration, auth: Auth) -> Result<Client> {
+    let endpoint = pb::endpoint(url, ca).map_err(anyhow::Error::msg)?;
     let start = tokio::time::Instant::now();
     let mut delay = Duration::from_millis(100);
     loop {
@@ -135,7 +137,14 @@ async fn run(cli: Cli) -> Result<()> {
         ),
         None => None,
     });
-    let mut client: Client = connect(&cli.master, give_up, auth).await?;
+    let ca = match &cli.tls_ca {
+        Some(path) => Some(
+            std::fs::read(path)
+                .with_context(|| format!("cannot read the CA certificate {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let mut client: Client = connect(&cli.master, ca, give_up, auth).await?;
     let join = client
         .join(pb::JoinRequest {
             name: name.clone(),
