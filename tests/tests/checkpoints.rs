@@ -210,15 +210,27 @@ fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
 }
 
 #[test]
-fn a_directory_without_checkpoints_is_refused() {
-    let dir = scratch("empty");
-    std::fs::create_dir_all(dir.join("run")).unwrap();
-    let refused = resume(&dir.join("run"));
+fn a_run_directory_without_checkpoints_is_refused() {
+    let dir = scratch("no-checkpoint");
+    let run = reference(&dir);
+    for entry in std::fs::read_dir(&run).unwrap() {
+        let path = entry.unwrap().path();
+        if path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with("checkpoint-")
+        {
+            std::fs::remove_file(path).unwrap();
+        }
+    }
+    let refused = resume(&run);
     assert!(!refused.status.success());
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(
-        stderr.starts_with("error: cannot read the config"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("has no checkpoint"), "{stderr}");
+    // Not a run directory at all: the missing config is named.
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    let refused = resume(&dir.join("empty"));
+    assert!(String::from_utf8_lossy(&refused.stderr).starts_with("error: cannot read the config"));
 }
