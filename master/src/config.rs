@@ -16,8 +16,10 @@ pub enum Preset {
     /// random genomes are infeasible or collide at once, so the random phase is cheap).
     Quick,
     /// The paper's 20,000-niche map: 40 M evaluations in batches of 2,390.
+    #[value(name = "paper-20k")]
     Paper20k,
     /// The paper's 40,000-niche map.
+    #[value(name = "paper-40k")]
     Paper40k,
 }
 

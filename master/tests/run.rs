@@ -129,6 +129,23 @@ fn a_short_simulated_map_builds_from_one_command() {
 }
 
 #[test]
+fn the_paper_presets_are_named_as_documented() {
+    let help = master(&["run", "--help"]);
+    let usage = text(&help.stdout);
+    assert!(
+        usage.contains("paper-20k") && usage.contains("paper-40k"),
+        "{usage}"
+    );
+    let bad = master(&["run", "--preset", "paper-30k"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        text(&bad.stderr).contains("possible values: quick, paper-20k, paper-40k"),
+        "{}",
+        text(&bad.stderr)
+    );
+}
+
+#[test]
 fn quality_and_progress_turn_runs_into_csv() {
     let dir = scratch("quality");
     let cache = dir.join("cache");

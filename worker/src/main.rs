@@ -30,7 +30,7 @@ struct Cli {
     /// Evaluation threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// A name for the master's logs (default: host name and process id).
+    /// A name for the master's logs (default: worker-<process id>).
     #[arg(long)]
     name: Option<String>,
     /// A file holding the master's bearer token (default: the GAITMAP_TOKEN environment variable).
