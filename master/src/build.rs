@@ -108,7 +108,13 @@ pub fn run(
     let centroids = centroids(config, cache, threads)?;
     let run_dir = RunDir::create(dir, config, &centroids)?;
     let engine = MapElites::new(config.engine.clone(), centroids, config.task.genome_len());
-    drive(config, run_dir, engine, None, workers, stop, started)
+    let start = Start {
+        run_dir,
+        engine,
+        in_flight: None,
+        fingerprint: fingerprint()?,
+    };
+    drive(config, start, workers, stop, started)
 }
 
 /// Continues the run in `dir` from its newest good checkpoint.
@@ -143,15 +149,13 @@ pub fn resume(dir: &Path, workers: Workers, stop: &AtomicBool) -> Result<Outcome
         );
     }
     tracing::info!(checkpoint = %path.display(), generation = checkpoint.generation, evaluations = engine.evaluations(), "resuming");
-    drive(
-        &config,
+    let start = Start {
         run_dir,
         engine,
-        checkpoint.in_flight,
-        workers,
-        stop,
-        started,
-    )
+        in_flight: checkpoint.in_flight,
+        fingerprint,
+    };
+    drive(&config, start, workers, stop, started)
 }
 
 /// The fingerprint every worker of this build reports.
@@ -161,18 +165,31 @@ fn fingerprint() -> Result<String> {
         .to_string())
 }
 
+/// Where a run starts from: a fresh engine or a checkpoint's.
+struct Start {
+    run_dir: RunDir,
+    engine: MapElites,
+    /// The genomes of the generation that was being evaluated when the checkpoint was taken.
+    in_flight: Option<Vec<f64>>,
+    /// This build's simulator fingerprint (a 1-s reference simulation: computed once).
+    fingerprint: String,
+}
+
 /// Runs generations until the budget is spent or `stop` is raised.
 fn drive(
     config: &RunConfig,
-    mut run_dir: RunDir,
-    mut engine: MapElites,
-    mut in_flight: Option<Vec<f64>>,
+    start: Start,
     workers: Workers,
     stop: &AtomicBool,
     started: Instant,
 ) -> Result<Outcome> {
+    let Start {
+        mut run_dir,
+        mut engine,
+        mut in_flight,
+        fingerprint,
+    } = start;
     let evaluator = config.task.evaluator(config.duration, 1)?;
-    let fingerprint = fingerprint()?;
     let genome_len = config.task.genome_len();
     let coordinator = Arc::new(Coordinator::new(
         genome_len,

@@ -15,7 +15,6 @@ use std::time::{Duration, Instant};
 pub struct WorkerRecord {
     pub name: String,
     pub threads: u32,
-    pub last_seen: Instant,
     pub evaluated: u64,
 }
 
@@ -105,7 +104,6 @@ impl Coordinator {
             WorkerRecord {
                 name: name.to_string(),
                 threads,
-                last_seen: Instant::now(),
                 evaluated: 0,
             },
         );
@@ -121,12 +119,8 @@ impl Coordinator {
     /// Up to `max` chunks for `worker`, and whether the run is over.
     pub fn lease(&self, worker: u64, max: usize) -> (Vec<Lease>, bool) {
         let mut s = self.lock();
-        let now = Instant::now();
-        if let Some(w) = s.workers.get_mut(&worker) {
-            w.last_seen = now;
-        }
         let finished = s.finished;
-        (s.dispatcher.lease(worker, max, now), finished)
+        (s.dispatcher.lease(worker, max, Instant::now()), finished)
     }
 
     /// Waits (at most `timeout`) for something to change: new work or the end of the run.
@@ -146,7 +140,6 @@ impl Coordinator {
             } => {
                 if let Some(w) = s.workers.get_mut(&worker) {
                     w.evaluated += n;
-                    w.last_seen = Instant::now();
                 }
                 if *generation_complete {
                     self.changed.notify_all();
@@ -180,11 +173,7 @@ impl Coordinator {
     /// Extends `worker`'s leases.
     pub fn heartbeat(&self, worker: u64) {
         let mut s = self.lock();
-        let now = Instant::now();
-        s.dispatcher.renew(worker, now);
-        if let Some(w) = s.workers.get_mut(&worker) {
-            w.last_seen = now;
-        }
+        s.dispatcher.renew(worker, Instant::now());
     }
 
     /// `worker` leaves; its unfinished chunks go back to the pool.
