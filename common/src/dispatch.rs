@@ -1,14 +1,16 @@
-//! Generational dispatch: a generation of genomes is cut into chunks (10 genomes each in the
-//! paper's scheme) that workers lease, evaluate and return. A lease that expires or whose worker
-//! leaves sends its chunk to the next worker that asks; results of a chunk that is already done,
-//! or of a chunk the dispatcher never issued, are ignored; malformed results are refused and the
-//! chunk is issued again. When every chunk is back the results are handed over in genome order,
-//! so the archive never depends on which worker did what, or when.
+//! Dispatch of generations: each generation of genomes is cut into chunks (10 genomes each in
+//! the paper's scheme) that workers lease, evaluate and return. Several generations may be in
+//! flight at once (the pipelined schedule keeps two), and leases go oldest generation first. A
+//! lease that expires or whose worker leaves sends its chunk to the next worker that asks;
+//! results of a chunk that is already done, or of a chunk the dispatcher never issued, are
+//! ignored; malformed results are refused and the chunk is issued again. Generations are handed
+//! over complete, in the order they started, with results in genome order, so the archive never
+//! depends on which worker did what, or when.
 //!
 //! Time is passed in by the caller, so the rules are tested without sleeping.
 
 use crate::engine::Results;
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
 /// Identifies a chunk across the whole run: generation and position in it.
@@ -29,7 +31,7 @@ pub struct Lease {
 /// What happened to a submitted result.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Submission {
-    /// Accepted; `generation_complete` when it was the generation's last chunk.
+    /// Accepted; `generation_complete` when it was its generation's last chunk.
     Accepted { generation_complete: bool },
     /// The chunk was already done or belongs to a finished generation: ignored.
     Late,
@@ -46,18 +48,33 @@ enum ChunkState {
     Done,
 }
 
-/// The chunks of the generation in flight and who holds them.
+/// One generation in flight: its genomes, its chunks' states and the results so far.
+#[derive(Debug)]
+struct InFlight {
+    generation: u64,
+    genomes: Vec<f64>,
+    chunks: Vec<ChunkState>,
+    results: Vec<Option<Results>>,
+    done: usize,
+}
+
+impl InFlight {
+    fn is_complete(&self) -> bool {
+        self.done == self.chunks.len()
+    }
+}
+
+/// The generations in flight and who holds their chunks.
 #[derive(Debug)]
 pub struct Dispatcher {
     genome_len: usize,
     descriptor_dim: usize,
     chunk_size: usize,
     lease_time: Duration,
-    generation: Option<u64>,
-    genomes: Vec<f64>,
-    chunks: Vec<ChunkState>,
-    results: Vec<Option<Results>>,
-    done: usize,
+    /// Oldest first.
+    in_flight: VecDeque<InFlight>,
+    /// Every generation up to this one was handed over.
+    taken_up_to: Option<u64>,
     /// Rejected submissions per worker, for dropping a worker that keeps sending garbage.
     rejections: HashMap<u64, u32>,
 }
@@ -75,129 +92,129 @@ impl Dispatcher {
             descriptor_dim,
             chunk_size: chunk_size.max(1),
             lease_time,
-            generation: None,
-            genomes: Vec::new(),
-            chunks: Vec::new(),
-            results: Vec::new(),
-            done: 0,
+            in_flight: VecDeque::new(),
+            taken_up_to: None,
             rejections: HashMap::new(),
         }
     }
 
-    /// Starts dispatching generation `generation` (replacing one that is complete).
+    /// Starts dispatching generation `generation`, after those already in flight.
     pub fn start(&mut self, generation: u64, genomes: Vec<f64>) {
         let n = genomes.len() / self.genome_len;
         let chunks = n.div_ceil(self.chunk_size);
-        self.generation = Some(generation);
-        self.genomes = genomes;
-        self.chunks = vec![ChunkState::Pending; chunks];
-        self.results = vec![None; chunks];
-        self.done = 0;
+        self.in_flight.push_back(InFlight {
+            generation,
+            genomes,
+            chunks: vec![ChunkState::Pending; chunks],
+            results: vec![None; chunks],
+            done: 0,
+        });
     }
 
-    /// The generation in flight, if any.
-    pub fn generation(&self) -> Option<u64> {
-        self.generation
+    /// The generations in flight, oldest first.
+    pub fn generations(&self) -> Vec<u64> {
+        self.in_flight.iter().map(|g| g.generation).collect()
     }
 
-    /// Whether every chunk of the generation in flight is back.
-    pub fn is_complete(&self) -> bool {
-        self.generation.is_some() && self.done == self.chunks.len()
-    }
-
-    /// Chunks not yet back (pending or leased).
+    /// Chunks not yet back (pending or leased), over every generation in flight.
     pub fn outstanding(&self) -> usize {
-        self.chunks.len() - self.done
+        self.in_flight.iter().map(|g| g.chunks.len() - g.done).sum()
     }
 
-    /// Leases up to `max` chunks to `worker`: pending ones first, then ones whose lease expired.
+    /// Leases up to `max` chunks to `worker`, oldest generation first: pending chunks and ones
+    /// whose lease expired.
     pub fn lease(&mut self, worker: u64, max: usize, now: Instant) -> Vec<Lease> {
-        let Some(generation) = self.generation else {
-            return Vec::new();
-        };
         let mut leases = Vec::new();
-        for (index, state) in self.chunks.iter_mut().enumerate() {
-            if leases.len() >= max {
-                break;
-            }
-            let free = match state {
-                ChunkState::Pending => true,
-                ChunkState::Leased { deadline, .. } => *deadline <= now,
-                ChunkState::Done => false,
-            };
-            if free {
-                *state = ChunkState::Leased {
-                    worker,
-                    deadline: now + self.lease_time,
+        let (g, chunk_size, deadline) = (self.genome_len, self.chunk_size, now + self.lease_time);
+        for flight in &mut self.in_flight {
+            for (index, state) in flight.chunks.iter_mut().enumerate() {
+                if leases.len() >= max {
+                    return leases;
+                }
+                let free = match state {
+                    ChunkState::Pending => true,
+                    ChunkState::Leased { deadline, .. } => *deadline <= now,
+                    ChunkState::Done => false,
                 };
-                let g = self.genome_len;
-                let start = index * self.chunk_size * g;
-                let end = ((index + 1) * self.chunk_size * g).min(self.genomes.len());
-                leases.push(Lease {
-                    chunk: ChunkId {
-                        generation,
-                        index: index as u32,
-                    },
-                    genomes: self.genomes[start..end].to_vec(),
-                });
+                if free {
+                    *state = ChunkState::Leased { worker, deadline };
+                    let start = index * chunk_size * g;
+                    let end = ((index + 1) * chunk_size * g).min(flight.genomes.len());
+                    leases.push(Lease {
+                        chunk: ChunkId {
+                            generation: flight.generation,
+                            index: index as u32,
+                        },
+                        genomes: flight.genomes[start..end].to_vec(),
+                    });
+                }
             }
         }
         leases
     }
 
+    fn leased_by(&mut self, worker: u64) -> impl Iterator<Item = &mut ChunkState> {
+        self.in_flight
+            .iter_mut()
+            .flat_map(|g| g.chunks.iter_mut())
+            .filter(move |s| matches!(s, ChunkState::Leased { worker: w, .. } if *w == worker))
+    }
+
     /// Extends the leases `worker` holds (a heartbeat).
     pub fn renew(&mut self, worker: u64, now: Instant) {
-        for state in &mut self.chunks {
-            if let ChunkState::Leased {
-                worker: w,
-                deadline,
-            } = state
-            {
-                if *w == worker {
-                    *deadline = now + self.lease_time;
-                }
-            }
+        let deadline = now + self.lease_time;
+        for state in self.leased_by(worker) {
+            *state = ChunkState::Leased { worker, deadline };
         }
     }
 
-    /// Returns `worker`'s unfinished chunks to the pool (it left or was dropped).
+    /// Returns `worker`'s unfinished chunks to the pool (it left, disconnected or was dropped).
     pub fn release(&mut self, worker: u64) -> usize {
         let mut released = 0;
-        for state in &mut self.chunks {
-            if matches!(state, ChunkState::Leased { worker: w, .. } if *w == worker) {
-                *state = ChunkState::Pending;
-                released += 1;
-            }
+        for state in self.leased_by(worker) {
+            *state = ChunkState::Pending;
+            released += 1;
         }
         released
     }
 
     /// Takes the results of a chunk from `worker`.
     pub fn submit(&mut self, worker: u64, chunk: ChunkId, results: Results) -> Submission {
-        match self.generation {
-            Some(g) if chunk.generation < g => return Submission::Late,
-            Some(g) if chunk.generation == g => {}
-            _ => return Submission::Unknown,
+        let oldest = self.in_flight.front().map(|f| f.generation);
+        if self.taken_up_to.is_some_and(|t| chunk.generation <= t)
+            || oldest.is_some_and(|o| chunk.generation < o)
+        {
+            return Submission::Late;
         }
+        let (g, chunk_size, dim) = (self.genome_len, self.chunk_size, self.descriptor_dim);
+        let Some(flight) = self
+            .in_flight
+            .iter_mut()
+            .find(|f| f.generation == chunk.generation)
+        else {
+            return Submission::Unknown;
+        };
         let index = chunk.index as usize;
-        let Some(state) = self.chunks.get(index) else {
+        let Some(state) = flight.chunks.get(index) else {
             return Submission::Unknown;
         };
         if matches!(state, ChunkState::Done) {
             return Submission::Late;
         }
-        if let Err(why) = self.validate(index, &results) {
-            *self.rejections.entry(worker).or_default() += 1;
+        let genomes =
+            (((index + 1) * chunk_size).min(flight.genomes.len() / g)) - index * chunk_size;
+        if let Err(why) = validate(genomes, dim, &results) {
             if matches!(state, ChunkState::Leased { worker: w, .. } if *w == worker) {
-                self.chunks[index] = ChunkState::Pending;
+                flight.chunks[index] = ChunkState::Pending;
             }
+            *self.rejections.entry(worker).or_default() += 1;
             return Submission::Rejected(why);
         }
-        self.chunks[index] = ChunkState::Done;
-        self.results[index] = Some(results);
-        self.done += 1;
+        flight.chunks[index] = ChunkState::Done;
+        flight.results[index] = Some(results);
+        flight.done += 1;
         Submission::Accepted {
-            generation_complete: self.done == self.chunks.len(),
+            generation_complete: flight.is_complete(),
         }
     }
 
@@ -206,50 +223,48 @@ impl Dispatcher {
         self.rejections.get(&worker).copied().unwrap_or(0)
     }
 
-    fn validate(&self, index: usize, results: &Results) -> Result<(), String> {
-        let start = index * self.chunk_size;
-        let n = (start + self.chunk_size).min(self.genomes.len() / self.genome_len) - start;
-        if results.performance.len() != n || results.descriptors.len() != n * self.descriptor_dim {
-            return Err(format!(
-                "expected {n} results with {} descriptor values each, got {} performances and {} descriptor values",
-                self.descriptor_dim,
-                results.performance.len(),
-                results.descriptors.len()
-            ));
-        }
-        if let Some(i) = results.performance.iter().position(|p| !p.is_finite()) {
-            return Err(format!("result {i} has a non-finite performance"));
-        }
-        if let Some(i) = results
-            .descriptors
-            .iter()
-            .position(|d| !(0.0..=1.0).contains(d))
-        {
-            return Err(format!(
-                "result {} has a descriptor value outside [0, 1]",
-                i / self.descriptor_dim
-            ));
-        }
-        Ok(())
-    }
-
-    /// The generation's genomes and results in genome order, once complete; the dispatcher is
-    /// then idle until the next [`Dispatcher::start`].
+    /// The oldest generation's number, genomes and results in genome order, once it is
+    /// complete. Younger generations wait for it, so generations come out in the order they
+    /// started.
     pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, Results)> {
-        if !self.is_complete() {
+        if !self.in_flight.front()?.is_complete() {
             return None;
         }
-        let generation = self.generation.take()?;
+        let flight = self.in_flight.pop_front()?;
         let mut results = Results::default();
-        for r in self.results.drain(..) {
+        for r in flight.results {
             let r = r.expect("a complete generation has every result");
             results.performance.extend(r.performance);
             results.descriptors.extend(r.descriptors);
         }
-        self.chunks.clear();
-        self.done = 0;
-        Some((generation, std::mem::take(&mut self.genomes), results))
+        self.taken_up_to = Some(flight.generation);
+        Some((flight.generation, flight.genomes, results))
     }
+}
+
+/// Why `results` cannot be the results of a chunk of `n` genomes with `dim`-value descriptors.
+fn validate(n: usize, dim: usize, results: &Results) -> Result<(), String> {
+    if results.performance.len() != n || results.descriptors.len() != n * dim {
+        return Err(format!(
+            "expected {n} results with {dim} descriptor values each, got {} performances and {} descriptor values",
+            results.performance.len(),
+            results.descriptors.len()
+        ));
+    }
+    if let Some(i) = results.performance.iter().position(|p| !p.is_finite()) {
+        return Err(format!("result {i} has a non-finite performance"));
+    }
+    if let Some(i) = results
+        .descriptors
+        .iter()
+        .position(|d| !(0.0..=1.0).contains(d))
+    {
+        return Err(format!(
+            "result {} has a descriptor value outside [0, 1]",
+            i / dim
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -311,7 +326,7 @@ mod tests {
             &r.performance[..11],
             &[1.0; 10].iter().chain(&[2.0]).copied().collect::<Vec<_>>()[..]
         );
-        assert!(d.generation().is_none());
+        assert!(d.generations().is_empty());
     }
 
     #[test]
@@ -402,5 +417,56 @@ mod tests {
         // The rejected chunk is issued again.
         assert_eq!(d.lease(6, 1, now)[0].chunk, next.chunk);
         assert_eq!(d.outstanding(), 2);
+    }
+
+    #[test]
+    fn two_generations_in_flight_lease_oldest_first_and_come_out_in_order() {
+        let mut d = dispatcher();
+        d.start(8, vec![0.9; 12 * 3]);
+        assert_eq!(d.generations(), vec![7, 8]);
+        let now = Instant::now();
+        let first = d.lease(1, 3, now);
+        assert!(first.iter().all(|l| l.chunk.generation == 7));
+        let second = d.lease(2, 5, now);
+        assert_eq!(
+            second.iter().map(|l| l.chunk).collect::<Vec<_>>(),
+            vec![
+                ChunkId {
+                    generation: 8,
+                    index: 0
+                },
+                ChunkId {
+                    generation: 8,
+                    index: 1
+                }
+            ]
+        );
+        // The younger generation finishes first, but is handed over only after the older.
+        for lease in &second {
+            d.submit(2, lease.chunk, results(lease.genomes.len() / 3, 8.0));
+        }
+        assert!(d.take_complete().is_none());
+        assert_eq!(d.outstanding(), 3);
+        // A worker that disconnects gives its chunks back, across generations.
+        assert_eq!(d.release(1), 3);
+        for lease in d.lease(3, 5, now) {
+            d.submit(3, lease.chunk, results(lease.genomes.len() / 3, 7.0));
+        }
+        let (g, _, r) = d.take_complete().unwrap();
+        assert_eq!((g, r.performance.len(), r.performance[0]), (7, 25, 7.0));
+        let (g, genomes, r) = d.take_complete().unwrap();
+        assert_eq!((g, genomes.len(), r.performance.len()), (8, 36, 12));
+        assert!(d.take_complete().is_none());
+        assert_eq!(
+            d.submit(
+                2,
+                ChunkId {
+                    generation: 8,
+                    index: 0
+                },
+                results(10, 1.0)
+            ),
+            Submission::Late
+        );
     }
 }

@@ -50,7 +50,12 @@ impl Default for EngineConfig {
 impl EngineConfig {
     /// Evaluations a complete run makes: whole generations until the budget is reached.
     pub fn total_evaluations(&self) -> u64 {
-        self.budget.div_ceil(self.batch_size as u64) * self.batch_size as u64
+        self.total_generations() * self.batch_size as u64
+    }
+
+    /// Generations a complete run makes.
+    pub fn total_generations(&self) -> u64 {
+        self.budget.div_ceil(self.batch_size as u64)
     }
 
     /// A one-line reason the settings cannot run, if any.

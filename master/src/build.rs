@@ -14,6 +14,7 @@ use gaitmap_common::cvt::{Centroids, CvtProgress};
 use gaitmap_common::engine::MapElites;
 use gaitmap_common::sim::{SimSettings, Simulator};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::VecDeque;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -111,7 +112,7 @@ pub fn run(
     let start = Start {
         run_dir,
         engine,
-        in_flight: None,
+        in_flight: Vec::new(),
         fingerprint: fingerprint()?,
     };
     drive(config, start, workers, stop, started)
@@ -169,8 +170,8 @@ fn fingerprint() -> Result<String> {
 struct Start {
     run_dir: RunDir,
     engine: MapElites,
-    /// The genomes of the generation that was being evaluated when the checkpoint was taken.
-    in_flight: Option<Vec<f64>>,
+    /// The genomes of the generations bred but not inserted when the checkpoint was taken.
+    in_flight: Vec<Vec<f64>>,
     /// This build's simulator fingerprint (a 1-s reference simulation: computed once).
     fingerprint: String,
 }
@@ -186,7 +187,7 @@ fn drive(
     let Start {
         mut run_dir,
         mut engine,
-        mut in_flight,
+        in_flight,
         fingerprint,
     } = start;
     let evaluator = config.task.evaluator(config.duration, 1)?;
@@ -237,7 +238,7 @@ fn drive(
     bar.set_position(engine.evaluations());
     let mut last_line = Instant::now();
     let mut last_checkpoint = Instant::now();
-    let save = |run_dir: &RunDir, engine: &MapElites, in_flight: Option<Vec<f64>>| {
+    let save = |run_dir: &RunDir, engine: &MapElites, queue: &VecDeque<Vec<f64>>| {
         checkpoint::write(
             &run_dir.path,
             &Checkpoint {
@@ -247,10 +248,18 @@ fn drive(
                 fingerprint: fingerprint.clone(),
                 log_lines: run_dir.log_lines,
                 engine: engine.to_bytes(),
-                in_flight,
+                in_flight: queue.iter().cloned().collect(),
             },
         )
     };
+    // Bred generations not yet inserted, oldest first; generation ids follow the insert count.
+    let mut queue: VecDeque<Vec<f64>> = in_flight.into();
+    for (i, genomes) in queue.iter().enumerate() {
+        coordinator.dispatch(engine.generation() + i as u64, genomes.clone());
+    }
+    let depth = config.scheduling.depth();
+    let total_generations = config.engine.total_generations();
+    let stopping = || stop.load(Ordering::SeqCst);
     let outcome: Result<Option<PathBuf>> = std::thread::scope(|scope| {
         for i in 0..workers.local {
             let (coordinator, evaluator) = (&coordinator, &evaluator);
@@ -259,18 +268,26 @@ fn drive(
             });
         }
         let result = (|| {
-            while !engine.is_done() {
-                if stop.load(Ordering::SeqCst) {
-                    return save(&run_dir, &engine, in_flight.take()).map(Some);
+            loop {
+                // Keep `depth` generations in flight: breeding generation g + depth happens
+                // right after g is inserted, so the order of breeding is fixed.
+                while queue.len() < depth
+                    && engine.generation() + (queue.len() as u64) < total_generations
+                {
+                    let genomes = engine.breed();
+                    coordinator.dispatch(engine.generation() + queue.len() as u64, genomes.clone());
+                    queue.push_back(genomes);
                 }
-                let genomes = in_flight.take().unwrap_or_else(|| engine.breed());
-                let Some(results) =
-                    coordinator.evaluate(engine.generation(), genomes.clone(), &|| {
-                        stop.load(Ordering::SeqCst)
-                    })
-                else {
-                    return save(&run_dir, &engine, Some(genomes)).map(Some);
+                if queue.is_empty() {
+                    return Ok(None);
+                }
+                if stopping() {
+                    return save(&run_dir, &engine, &queue).map(Some);
+                }
+                let Some(results) = coordinator.next_complete(&stopping) else {
+                    return save(&run_dir, &engine, &queue).map(Some);
                 };
+                let genomes = queue.pop_front().expect("a generation was in flight");
                 let report = engine.insert(&genomes, &results);
                 if workers.listen.is_some() || workers.http.is_some() {
                     *published.write().unwrap_or_else(|p| p.into_inner()) =
@@ -281,7 +298,7 @@ fn drive(
                     run_dir.dump(engine.archive(), report.evaluations)?;
                 }
                 if last_checkpoint.elapsed() >= workers.checkpoint_every {
-                    save(&run_dir, &engine, None)?;
+                    save(&run_dir, &engine, &queue)?;
                     last_checkpoint = Instant::now();
                 }
                 let s = &report.stats;
@@ -298,7 +315,6 @@ fn drive(
                     );
                 }
             }
-            Ok(None)
         })();
         coordinator.finish();
         result
@@ -311,7 +327,7 @@ fn drive(
         server.shutdown_after(coordinator.lease_time.min(Duration::from_secs(2)));
     }
     let final_dump = run_dir.dump(engine.archive(), engine.evaluations())?;
-    save(&run_dir, &engine, None)?;
+    save(&run_dir, &engine, &VecDeque::new())?;
     let wall = started.elapsed().as_secs_f64();
     let s = engine.archive().stats();
     let summary = serde_json::json!({
@@ -326,6 +342,7 @@ fn drive(
         "wall_seconds_this_session": wall,
         "evaluations_per_second": engine.evaluations() as f64 / wall,
         "local_workers": workers.local,
+        "scheduling": config.scheduling,
         "rejected_results": coordinator.rejected(),
         "final_archive": final_dump.file_name().map(|n| n.to_string_lossy().into_owned()),
     });

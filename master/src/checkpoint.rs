@@ -1,5 +1,5 @@
 //! Checkpoints of a run: everything needed to continue exactly. That is the engine (archive,
-//! generator, counters), the genomes of the generation in flight (re-dispatched on resume), the
+//! generator, counters), the genomes of the generations in flight (re-dispatched on resume), the
 //! log length at that point, and hashes of the config, the centroids and the simulator
 //! fingerprint, which resume compares with the run directory. Each checkpoint is written
 //! atomically with a format version and a checksum; the last two are kept, so a corrupt newest one
@@ -11,7 +11,9 @@ use gaitmap_common::hash::Fnv1a;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"GMCHKPT\0";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
+/// Version 1 held at most one generation in flight; it is still read.
+const VERSION_ONE_IN_FLIGHT: u32 = 1;
 
 /// One checkpoint's contents.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,8 +27,9 @@ pub struct Checkpoint {
     pub log_lines: u64,
     /// `MapElites::to_bytes`.
     pub engine: Vec<u8>,
-    /// The genomes of the generation that was being evaluated, if any.
-    pub in_flight: Option<Vec<f64>>,
+    /// The genomes of the generations bred but not inserted, oldest first (flat, one entry per
+    /// generation; empty when the checkpoint falls between generations).
+    pub in_flight: Vec<Vec<f64>>,
 }
 
 impl Checkpoint {
@@ -46,11 +49,12 @@ impl Checkpoint {
         out.extend_from_slice(self.fingerprint.as_bytes());
         out.extend_from_slice(&(self.engine.len() as u64).to_le_bytes());
         out.extend_from_slice(&self.engine);
-        let in_flight = self.in_flight.as_deref().unwrap_or(&[]);
-        out.push(self.in_flight.is_some() as u8);
-        out.extend_from_slice(&(in_flight.len() as u64).to_le_bytes());
-        for v in in_flight {
-            out.extend_from_slice(&v.to_le_bytes());
+        out.extend_from_slice(&(self.in_flight.len() as u64).to_le_bytes());
+        for genomes in &self.in_flight {
+            out.extend_from_slice(&(genomes.len() as u64).to_le_bytes());
+            for v in genomes {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
         }
         let checksum = Fnv1a::of(&out);
         out.extend_from_slice(&checksum.to_le_bytes());
@@ -72,7 +76,7 @@ impl Checkpoint {
             Ok(s)
         };
         let version = u32::from_le_bytes(take(4)?.try_into().expect("4 bytes"));
-        if version != VERSION {
+        if version != VERSION && version != VERSION_ONE_IN_FLIGHT {
             return Err(format!(
                 "it has format version {version}; this build reads version {VERSION}"
             ));
@@ -87,13 +91,22 @@ impl Checkpoint {
             String::from_utf8(take(len)?.to_vec()).map_err(|_| "its fingerprint is not text")?;
         let len = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
         let engine = take(len)?.to_vec();
-        let has_in_flight = take(1)?[0] == 1;
-        let len = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
-        let values = take(len.checked_mul(8).ok_or("it is truncated")?)?;
-        let genomes: Vec<f64> = values
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect();
+        let generations = if version == VERSION_ONE_IN_FLIGHT {
+            take(1)?[0] as u64
+        } else {
+            u64::from_le_bytes(take(8)?.try_into().expect("8 bytes"))
+        };
+        let mut in_flight = Vec::new();
+        for _ in 0..generations {
+            let len = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
+            let values = take(len.checked_mul(8).ok_or("it is truncated")?)?;
+            in_flight.push(
+                values
+                    .chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                    .collect(),
+            );
+        }
         Ok(Checkpoint {
             generation,
             config_hash,
@@ -101,7 +114,7 @@ impl Checkpoint {
             fingerprint,
             log_lines,
             engine,
-            in_flight: has_in_flight.then_some(genomes),
+            in_flight,
         })
     }
 }
@@ -182,7 +195,11 @@ mod tests {
             fingerprint: "gaitmap-common 0.1.0; rapier3d 0.36.1; reference 00".into(),
             log_lines: generation,
             engine: vec![7; 100],
-            in_flight: (generation % 2 == 0).then(|| vec![0.25, 0.5]),
+            in_flight: if generation % 2 == 0 {
+                vec![vec![0.25, 0.5], vec![0.75]]
+            } else {
+                Vec::new()
+            },
         }
     }
 
@@ -215,5 +232,21 @@ mod tests {
         let err = load_latest(&dir).unwrap_err().to_string();
         assert!(err.contains("checksum does not match"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_version_one_checkpoint_with_one_generation_in_flight_is_read() {
+        let mut c = sample(3);
+        c.in_flight = vec![vec![0.25, 0.5]];
+        let v2 = c.to_bytes();
+        // Version 1 wrote a presence byte where version 2 writes a generation count.
+        let count_at = v2.len() - 8 - (8 + 8 + 16);
+        let mut v1 = v2[..count_at].to_vec();
+        v1[MAGIC.len()..MAGIC.len() + 4].copy_from_slice(&VERSION_ONE_IN_FLIGHT.to_le_bytes());
+        v1.push(1);
+        v1.extend_from_slice(&v2[count_at + 8..v2.len() - 8]);
+        let checksum = Fnv1a::of(&v1);
+        v1.extend_from_slice(&checksum.to_le_bytes());
+        assert_eq!(Checkpoint::from_bytes(&v1).unwrap(), c);
     }
 }

@@ -23,6 +23,31 @@ pub enum Preset {
     Paper40k,
 }
 
+/// How generations are scheduled over the workers. Both are deterministic: the archive depends
+/// only on the config and the seed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheduling {
+    /// The paper's scheme: breed a generation, wait for all of it, insert, breed the next.
+    /// Workers idle while the last chunks of each generation finish.
+    #[default]
+    Generational,
+    /// Generation g+1 is bred from the archive as it was before generation g is inserted, so it
+    /// is already being evaluated while g's last chunks finish: workers never wait for a
+    /// generation boundary. Parents are one generation older than in the paper's scheme.
+    Pipelined,
+}
+
+impl Scheduling {
+    /// Generations in flight at once.
+    pub fn depth(self) -> usize {
+        match self {
+            Scheduling::Generational => 1,
+            Scheduling::Pipelined => 2,
+        }
+    }
+}
+
 /// The whole configuration of a run, as written to `config.toml` in its directory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -36,6 +61,10 @@ pub struct RunConfig {
     pub cvt_seed: u64,
     /// Seconds of simulated walking per evaluation (hexapod only).
     pub duration: f64,
+    /// How generations are scheduled (configs written before this setting existed are
+    /// generational).
+    #[serde(default)]
+    pub scheduling: Scheduling,
     pub engine: EngineConfig,
 }
 
@@ -48,6 +77,7 @@ impl RunConfig {
             cvt_samples: 1_000_000,
             cvt_seed: 1,
             duration: 5.0,
+            scheduling: Scheduling::Generational,
             engine: EngineConfig::default(),
         };
         match preset {

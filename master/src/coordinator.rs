@@ -1,8 +1,8 @@
 //! The coordinator: the one dispatch path every worker goes through, in-process threads and
-//! remote gRPC workers alike. The run loop breeds a generation, hands it to the dispatcher, waits
-//! until every chunk is back, and inserts the results in genome order; workers lease chunks and
-//! submit results concurrently. Because insertion waits for the whole generation, the archive is
-//! a pure function of seed and config, whoever evaluated what.
+//! remote gRPC workers alike. The run loop queues bred generations, waits until the oldest one
+//! is entirely back, and inserts its results in genome order; workers lease chunks and submit
+//! results concurrently. Because insertion waits for whole generations, in the order they were
+//! bred, the archive is a pure function of seed and config, whoever evaluated what.
 
 use gaitmap_common::dispatch::{ChunkId, Dispatcher, Lease, Submission};
 use gaitmap_common::engine::Results;
@@ -176,6 +176,21 @@ impl Coordinator {
         s.dispatcher.renew(worker, Instant::now());
     }
 
+    /// `worker`'s connection closed: its unfinished chunks go back to the pool at once rather
+    /// than when their leases expire. It stays registered, so it may reconnect and go on.
+    pub fn disconnected(&self, worker: u64) -> usize {
+        let released = self.lock().dispatcher.release(worker);
+        if released > 0 {
+            tracing::info!(
+                worker,
+                released,
+                "worker disconnected; its chunks are re-dispatched"
+            );
+            self.changed.notify_all();
+        }
+        released
+    }
+
     /// `worker` leaves; its unfinished chunks go back to the pool.
     pub fn leave(&self, worker: u64) -> usize {
         let mut s = self.lock();
@@ -204,22 +219,26 @@ impl Coordinator {
         self.lock().rejected
     }
 
+    /// Whether the run is over.
+    pub fn is_finished(&self) -> bool {
+        self.lock().finished
+    }
+
     /// Marks the run over: workers are told to stop.
     pub fn finish(&self) {
         self.lock().finished = true;
         self.changed.notify_all();
     }
 
-    /// Has the workers evaluate generation `generation`'s genomes, returning the results in
-    /// genome order; None when `stop` is raised first.
-    pub fn evaluate(
-        &self,
-        generation: u64,
-        genomes: Vec<f64>,
-        stop: &dyn Fn() -> bool,
-    ) -> Option<Results> {
+    /// Queues generation `generation`'s genomes for the workers, after any already in flight.
+    pub fn dispatch(&self, generation: u64, genomes: Vec<f64>) {
         self.lock().dispatcher.start(generation, genomes);
         self.changed.notify_all();
+    }
+
+    /// Waits for the oldest generation in flight to complete and returns its results in genome
+    /// order; None when `stop` is raised first.
+    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<Results> {
         loop {
             let mut s = self.lock();
             if let Some((_, _, results)) = s.dispatcher.take_complete() {

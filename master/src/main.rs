@@ -15,7 +15,7 @@ mod status;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use config::{Preset, RunConfig, Task};
+use config::{Preset, RunConfig, Scheduling, Task};
 use gaitmap_common::archive::TextMap;
 use gaitmap_common::cvt::{reference_file_name, Centroids, CvtParams};
 use gaitmap_common::files::write_atomic;
@@ -111,6 +111,10 @@ struct RunArgs {
     /// Seconds of walking per evaluation.
     #[arg(long)]
     duration: Option<f64>,
+    /// How generations are scheduled: generational (the paper's scheme) or pipelined (the next
+    /// generation is bred one generation behind, so workers never wait at generation boundaries).
+    #[arg(long, value_enum)]
+    scheduling: Option<Scheduling>,
     /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
     #[arg(long)]
     cvt_cache: Option<PathBuf>,
@@ -392,6 +396,9 @@ fn run(args: &RunArgs) -> Result<()> {
     }
     if let Some(duration) = args.duration {
         config.duration = duration;
+    }
+    if let Some(scheduling) = args.scheduling {
+        config.scheduling = scheduling;
     }
     config.validate()?;
     let stem = match &args.config {

@@ -12,6 +12,9 @@ use tonic::{Request, Response, Status};
 /// How long a lease request waits for work before answering empty-handed.
 pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
 
+/// How often an attached worker's stream checks whether the run is over (and ends).
+const ATTACH_POLL: std::time::Duration = std::time::Duration::from_millis(250);
+
 /// Most chunks one lease request may ask for.
 pub const MAX_CHUNKS_PER_LEASE: u32 = 64;
 
@@ -131,6 +134,37 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
         self.known(r.worker_id)?;
         self.coordinator.heartbeat(r.worker_id);
         Ok(Response::new(pb::HeartbeatReply {}))
+    }
+
+    type AttachStream = tokio_stream::wrappers::ReceiverStream<Result<pb::AttachEvent, Status>>;
+
+    async fn attach(
+        &self,
+        request: Request<pb::AttachRequest>,
+    ) -> Result<Response<Self::AttachStream>, Status> {
+        let worker = request.into_inner().worker_id;
+        self.known(worker)?;
+        let (events, stream) = tokio::sync::mpsc::channel(1);
+        let coordinator = self.coordinator.clone();
+        // The stream's receiver is dropped when the connection goes: `closed` then fires.
+        tokio::spawn(async move {
+            loop {
+                tokio::select! {
+                    _ = events.closed() => {
+                        coordinator.disconnected(worker);
+                        return;
+                    }
+                    _ = tokio::time::sleep(ATTACH_POLL) => {
+                        if coordinator.is_finished() {
+                            return;
+                        }
+                    }
+                }
+            }
+        });
+        Ok(Response::new(tokio_stream::wrappers::ReceiverStream::new(
+            stream,
+        )))
     }
 
     async fn leave(

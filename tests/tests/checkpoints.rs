@@ -24,10 +24,11 @@ const FLAGS: [&str; 11] = [
 ];
 const GENERATIONS: usize = 1000;
 
-fn run_args(out: &Path, cache: &Path) -> Vec<String> {
+fn run_args(out: &Path, cache: &Path, scheduling: &str) -> Vec<String> {
     let mut args: Vec<String> = vec!["run".into()];
     args.extend(FLAGS.iter().map(|s| s.to_string()));
     args.push("0".into());
+    args.extend(["--scheduling".into(), scheduling.into()]);
     args.extend([
         "--out".into(),
         out.display().to_string(),
@@ -45,9 +46,9 @@ fn master(args: &[String]) -> std::process::Output {
 }
 
 /// The uninterrupted reference run.
-fn reference(dir: &Path) -> PathBuf {
-    let out = dir.join("reference");
-    let done = master(&run_args(&out, &dir.join("cache")));
+fn reference(dir: &Path, scheduling: &str) -> PathBuf {
+    let out = dir.join(format!("reference-{scheduling}"));
+    let done = master(&run_args(&out, &dir.join("cache"), scheduling));
     assert!(
         done.status.success(),
         "{}",
@@ -62,8 +63,8 @@ fn log_lines(out: &Path) -> usize {
 }
 
 /// Starts a run and returns once its log has `lines` lines.
-fn start_and_wait(dir: &Path, out: &Path, lines: usize) -> Process {
-    let args = run_args(out, &dir.join("cache"));
+fn start_and_wait(dir: &Path, out: &Path, lines: usize, scheduling: &str) -> Process {
+    let args = run_args(out, &dir.join("cache"), scheduling);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let process = Process::start(
         &binary("gaitmap-master"),
@@ -102,12 +103,12 @@ fn same_result(a: &Path, b: &Path) {
     }
 }
 
-#[test]
-fn kill_9_of_the_master_then_resume_gives_the_same_archive() {
-    let dir = scratch("kill-master");
-    let reference = reference(&dir);
+/// Kills the master mid-run, resumes, and compares with an uninterrupted run in `dir`, whose
+/// directory it returns.
+fn kill_9_then_resume(dir: &Path, scheduling: &str) -> PathBuf {
+    let reference = reference(dir, scheduling);
     let out = dir.join("run");
-    let mut process = start_and_wait(&dir, &out, 200);
+    let mut process = start_and_wait(dir, &out, 200, scheduling);
     process.kill();
     assert!(
         log_lines(&out) < GENERATIONS,
@@ -121,14 +122,38 @@ fn kill_9_of_the_master_then_resume_gives_the_same_archive() {
     );
     assert!(String::from_utf8_lossy(&resumed.stdout).contains("100000 evaluations"));
     same_result(&reference, &out);
+    reference
+}
+
+#[test]
+fn kill_9_of_the_master_then_resume_gives_the_same_archive() {
+    kill_9_then_resume(&scratch("kill-master"), "generational");
+}
+
+#[test]
+fn a_pipelined_run_resumes_exactly_after_kill_9() {
+    let dir = scratch("kill-pipelined");
+    let pipelined = kill_9_then_resume(&dir, "pipelined");
+    // Parents one generation older give another (still deterministic) archive.
+    let generational = reference(&dir, "generational");
+    assert_ne!(
+        std::fs::read(pipelined.join("archive_100000.dat")).unwrap(),
+        std::fs::read(generational.join("archive_100000.dat")).unwrap()
+    );
+    let summary = std::fs::read_to_string(pipelined.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"scheduling\": \"pipelined\""),
+        "{summary}"
+    );
 }
 
 #[test]
 fn sigterm_checkpoints_and_exits_0_and_resume_finishes_the_run() {
+    // Pipelined: the checkpoint written at the signal holds two generations in flight.
     let dir = scratch("sigterm");
-    let reference = reference(&dir);
+    let reference = reference(&dir, "pipelined");
     let out = dir.join("run");
-    let mut process = start_and_wait(&dir, &out, 200);
+    let mut process = start_and_wait(&dir, &out, 200, "pipelined");
     let pid = process.child.id().to_string();
     assert!(Command::new("kill")
         .args(["-TERM", &pid])
@@ -157,9 +182,9 @@ fn sigterm_checkpoints_and_exits_0_and_resume_finishes_the_run() {
 #[test]
 fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
     let dir = scratch("corrupt");
-    let reference = reference(&dir);
+    let reference = reference(&dir, "generational");
     let out = dir.join("run");
-    let mut process = start_and_wait(&dir, &out, 300);
+    let mut process = start_and_wait(&dir, &out, 300, "generational");
     process.kill();
     assert!(
         log_lines(&out) < GENERATIONS,
@@ -212,7 +237,7 @@ fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
 #[test]
 fn a_run_directory_without_checkpoints_is_refused() {
     let dir = scratch("no-checkpoint");
-    let run = reference(&dir);
+    let run = reference(&dir, "generational");
     for entry in std::fs::read_dir(&run).unwrap() {
         let path = entry.unwrap().path();
         if path

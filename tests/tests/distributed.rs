@@ -96,23 +96,33 @@ fn finish(master: &mut Process, dir: &Path) {
 
 #[test]
 fn three_workers_build_the_same_map_as_local_mode() {
-    let dir = scratch("three-workers");
-    let flags = run_flags("rastrigin", "200", "5000", "250", &[]);
-    local_run(&dir, &flags);
-    let port = free_port();
-    let mut master = remote_master(&dir, &flags, port, "60");
-    let _workers: Vec<Process> = (0..3)
-        .map(|i| worker(&dir, port, &format!("w{i}")))
-        .collect();
-    finish(&mut master, &dir);
-    assert_eq!(
-        read(&dir.join("remote/archive_5000.dat")),
-        read(&dir.join("local/archive_5000.dat"))
-    );
-    assert_eq!(
-        read(&dir.join("remote/log.dat")),
-        read(&dir.join("local/log.dat"))
-    );
+    for scheduling in ["generational", "pipelined"] {
+        let dir = scratch(&format!("three-workers-{scheduling}"));
+        let flags = run_flags(
+            "rastrigin",
+            "200",
+            "5000",
+            "250",
+            &["--scheduling", scheduling],
+        );
+        local_run(&dir, &flags);
+        let port = free_port();
+        let mut master = remote_master(&dir, &flags, port, "60");
+        let _workers: Vec<Process> = (0..3)
+            .map(|i| worker(&dir, port, &format!("w{i}")))
+            .collect();
+        finish(&mut master, &dir);
+        assert_eq!(
+            read(&dir.join("remote/archive_5000.dat")),
+            read(&dir.join("local/archive_5000.dat")),
+            "{scheduling}"
+        );
+        assert_eq!(
+            read(&dir.join("remote/log.dat")),
+            read(&dir.join("local/log.dat")),
+            "{scheduling}"
+        );
+    }
 }
 
 #[test]
@@ -123,7 +133,9 @@ fn a_killed_worker_loses_no_evaluation() {
     let flags = run_flags("hexapod", "1000", "12800", "400", &["--duration", "0.2"]);
     local_run(&dir, &flags);
     let port = free_port();
-    let mut master = remote_master(&dir, &flags, port, "2");
+    // Leases outlast the test's patience: only noticing the broken connection gets the
+    // victim's chunks re-dispatched in time.
+    let mut master = remote_master(&dir, &flags, port, "600");
     let mut victim = worker(&dir, port, "victim");
     let _others: Vec<Process> = (0..2)
         .map(|i| worker(&dir, port, &format!("w{i}")))
@@ -135,8 +147,15 @@ fn a_killed_worker_loses_no_evaluation() {
         assert!(start.elapsed() < RUN_TIMEOUT, "the run made no progress");
         std::thread::sleep(Duration::from_millis(20));
     }
+    // Mid-generation (one takes seconds here), so the victim holds chunks.
+    std::thread::sleep(Duration::from_millis(500));
     victim.kill();
     finish(&mut master, &dir);
+    let master_log = String::from_utf8_lossy(&read(&dir.join("master.log"))).into_owned();
+    assert!(
+        master_log.contains("worker disconnected; its chunks are re-dispatched"),
+        "{master_log}"
+    );
     let last = std::fs::read_to_string(&log)
         .unwrap()
         .lines()

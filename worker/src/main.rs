@@ -191,6 +191,30 @@ async fn run(cli: Cli) -> Result<()> {
         }));
     }
 
+    // An open Attach stream tells the master at once if this process dies; re-opened after a
+    // broken connection, it ends for good when the run is over.
+    let attach = {
+        let client = client.clone();
+        tokio::spawn(async move {
+            loop {
+                if let Ok(reply) = client.clone().attach(pb::AttachRequest { worker_id }).await {
+                    let mut events = reply.into_inner();
+                    let run_over = loop {
+                        match events.message().await {
+                            Ok(Some(_)) => continue,
+                            Ok(None) => break true,
+                            Err(_) => break false,
+                        }
+                    };
+                    if run_over {
+                        return;
+                    }
+                }
+                tokio::time::sleep(Duration::from_secs(1)).await;
+            }
+        })
+    };
+
     // Heartbeats keep leases alive while long chunks run.
     let heartbeat = {
         let client = client.clone();
@@ -289,6 +313,7 @@ async fn run(cli: Cli) -> Result<()> {
         }
     }
     heartbeat.abort();
+    attach.abort();
     Ok(())
 }
 
