@@ -5,23 +5,9 @@
 //! Run: `cargo bench -p gaitmap-e2e --bench dispatch` (after `cargo build --release --workspace`,
 //! which builds gaitmap-master and gaitmap-worker).
 
-use gaitmap_e2e::{free_port, scratch, wait_for_port, Process};
+use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-
-fn release_binary(name: &str) -> PathBuf {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("target")
-        .join("release")
-        .join(name);
-    assert!(
-        root.exists(),
-        "{} is missing: run `cargo build --release --workspace` first",
-        root.display()
-    );
-    root
-}
 
 fn main() {
     let budget = 400_000u64;
@@ -51,18 +37,14 @@ fn main() {
             "--listen",
             &listen,
         ];
-        let mut master = Process::start(
-            &release_binary("gaitmap-master"),
-            &args,
-            &dir.join("master.log"),
-        );
+        let mut master = Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
         wait_for_port(port, Duration::from_secs(900));
         let url = format!("http://127.0.0.1:{port}");
         let start = Instant::now();
         let _workers: Vec<Process> = (0..workers)
             .map(|i| {
                 Process::start(
-                    &release_binary("gaitmap-worker"),
+                    &binary("gaitmap-worker"),
                     &["--master", &url, "--threads", "1"],
                     &dir.join(format!("w{i}.log")),
                 )
@@ -89,6 +71,5 @@ fn main() {
             budget as f64 / wall,
             peak_kb as f64 / 1024.0
         );
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }
