@@ -10,8 +10,6 @@ use gaitmap_common::genome::Genome;
 use gaitmap_common::sim::{trace, Evaluation, Mode, SimSettings, Simulator, Termination};
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
 
 #[derive(Args)]
@@ -120,28 +118,12 @@ fn report(
 /// Evaluates every combination of `scenario` on all cores and prints one row per combination.
 fn scenario_table(sim: &Simulator, genome: &Genome, scenario: Scenario) -> Result<()> {
     let combinations = scenario.combinations();
-    let results: Mutex<Vec<Option<(Evaluation, f64)>>> = Mutex::new(vec![None; combinations.len()]);
-    let next = AtomicUsize::new(0);
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(combinations.len());
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(failed) = combinations.get(i) else {
-                    break;
-                };
-                let start = Instant::now();
-                let e = sim.evaluate(genome, Mode::Damaged { failed: failed.0 });
-                let wall = start.elapsed().as_secs_f64();
-                results
-                    .lock()
-                    .expect("no thread panics while holding the lock")[i] = Some((e, wall));
-            });
-        }
-    });
-    let results = results.into_inner().expect("all threads joined");
+    let results =
+        crate::parallel::map_on_cores(&combinations, crate::parallel::cores(), |failed| {
+            let start = Instant::now();
+            let e = sim.evaluate(genome, Mode::Damaged { failed: failed.0 });
+            (e, start.elapsed().as_secs_f64())
+        });
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -154,7 +136,7 @@ fn scenario_table(sim: &Simulator, genome: &Genome, scenario: Scenario) -> Resul
         "failed legs", "speed m/s", "performance m", "wall s"
     )?;
     for (failed, result) in combinations.iter().zip(results) {
-        let (e, wall) = result.expect("every combination was evaluated");
+        let (e, wall) = result;
         if let Termination::Infeasible(why) = e.termination {
             return Err(InfeasibleGait(why).into());
         }

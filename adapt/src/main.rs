@@ -1,7 +1,13 @@
-//! gaitmap-adapt: the operator's and researcher's client. It prints gaits and evaluates them in
-//! simulation, intact or damaged; M-BOA adaptation sessions join it as a subcommand.
+//! gaitmap-adapt: the operator's and researcher's client. It runs M-BOA adaptation sessions
+//! against a map (simulated, or with a person measuring the real robot), and prints and
+//! evaluates single gaits in simulation, intact or damaged.
 
 mod eval;
+mod manual;
+mod map_source;
+mod parallel;
+mod session;
+mod session_log;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -36,6 +42,11 @@ enum Command {
         after_help = "Examples:\n  gaitmap-adapt eval tripod\n  gaitmap-adapt eval tripod --failed-legs 1,4\n  gaitmap-adapt eval tripod --scenario S1\n  gaitmap-adapt eval --genome-file elite.json --trace run.csv\n\nWithout failed legs the map-building evaluation runs (it stops at any self-collision or\nbody-ground contact); with failed legs or a scenario the damaged-robot evaluation runs."
     )]
     Eval(eval::EvalArgs),
+    /// Adapt to damage with M-BOA: find a gait in the map that works with failed legs.
+    #[command(
+        after_help = "Examples:\n  gaitmap-adapt run --map runs/quick-seed1/archive_25000.dat --failed-legs 1\n  gaitmap-adapt run --map archive.dat --scenario S3\n  gaitmap-adapt run --master http://host:50051 --failed-legs 1,4 --json\n  gaitmap-adapt run --map archive.dat --failed-legs 2 --evaluator manual\n  gaitmap-adapt run --resume session-1765700000.jsonl --map archive.dat\n\nWith --evaluator manual every trial shows the gait to run and asks for the distance walked;\nevery trial goes to a JSON-lines log as it completes, and --resume continues a session."
+    )]
+    Run(session::RunArgs),
 }
 
 /// Which gait to use: a named reference gait or a genome.
@@ -121,6 +132,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Gait(args) => gait(args),
         Command::Eval(args) => eval::run(args),
+        Command::Run(args) => session::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -104,6 +104,26 @@ impl AdaptationMap {
         &self.genomes[i * self.genome_len..(i + 1) * self.genome_len]
     }
 
+    /// A hash of the whole map (niches, performances, coordinates, genomes), so a resumed
+    /// session can tell it is adapting with the same map.
+    pub fn hash(&self) -> u64 {
+        let mut h = crate::hash::Fnv1a::new();
+        for n in &self.niches {
+            h.write(&n.to_le_bytes());
+        }
+        for v in [
+            &self.performance,
+            &self.centroids,
+            &self.descriptors,
+            &self.genomes,
+        ] {
+            for x in v.iter() {
+                h.write(&x.to_le_bytes());
+            }
+        }
+        h.finish()
+    }
+
     /// The candidate holding niche `niche`, if any.
     pub fn candidate_of(&self, niche: u32) -> Option<usize> {
         self.niches.iter().position(|&n| n == niche)
@@ -322,6 +342,12 @@ impl<'a> Mboa<'a> {
     /// The trials so far, in order.
     pub fn trials(&self) -> &[Trial] {
         &self.trials
+    }
+
+    /// The current prediction for a candidate: map performance plus the GP's mean (of the
+    /// trials the last decision took into account).
+    pub fn prediction(&self, candidate: usize) -> f64 {
+        self.map.performance[candidate] + self.gp.mean()[candidate]
     }
 
     /// The best trial so far (the earliest of equals).

@@ -233,15 +233,10 @@ struct ServeArgs {
 }
 
 fn status_cmd(args: &StatusArgs) -> Result<()> {
-    let token = Token::load(args.token_file.as_deref()).map_err(anyhow::Error::msg)?;
-    let ca = match &args.tls_ca {
-        Some(path) => Some(
-            std::fs::read(path)
-                .with_context(|| format!("cannot read the CA certificate {}", path.display()))?,
-        ),
-        None => None,
-    };
-    status::status(&args.url, token, ca)
+    let access =
+        gaitmap_proto::ClientAccess::load(args.token_file.as_deref(), args.tls_ca.as_deref())
+            .map_err(anyhow::Error::msg)?;
+    status::status(&args.url, &access)
 }
 
 fn serve_cmd(args: &ServeArgs) -> Result<()> {

@@ -1,34 +1,25 @@
 //! `gaitmap-master status URL`: asks a running master's archive service how its run is going.
 
 use anyhow::{Context, Result};
-use gaitmap_common::token::Token;
 use gaitmap_proto as pb;
 
 /// Prints the run's progress as one JSON object.
-pub fn status(url: &str, token: Option<Token>, ca: Option<Vec<u8>>) -> Result<()> {
+pub fn status(url: &str, access: &pb::ClientAccess) -> Result<()> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .context("cannot start the network runtime")?;
     let info = runtime.block_on(async {
-        let channel = pb::endpoint(url, ca)
+        let channel = access
+            .endpoint(url)
             .map_err(anyhow::Error::msg)?
             .connect()
             .await
             .with_context(|| format!("cannot reach the master at {url}"))?;
-        let mut request = tonic::Request::new(pb::InfoRequest {});
-        if let Some(token) = &token {
-            request.metadata_mut().insert(
-                "authorization",
-                token
-                    .header()
-                    .parse()
-                    .context("the token is not a valid header value")?,
-            );
-        }
-        let mut client = pb::archive_client::ArchiveClient::new(channel);
+        let mut client =
+            pb::archive_client::ArchiveClient::with_interceptor(channel, access.token.clone());
         let info = client
-            .info(request)
+            .info(pb::InfoRequest {})
             .await
             .map_err(|s| anyhow::anyhow!("the master refused: {}", s.message()))?;
         anyhow::Ok(info.into_inner())

@@ -8,7 +8,74 @@ mod generated {
 }
 pub use generated::*;
 
+use tonic::metadata::{Ascii, MetadataValue};
 use tonic::transport::{Certificate, ClientTlsConfig, Endpoint};
+
+/// What a client needs to reach a master: the bearer token (from `GAITMAP_TOKEN` or a file) and
+/// the pinned CA certificate for `https://` addresses.
+#[derive(Clone, Debug, Default)]
+pub struct ClientAccess {
+    pub token: BearerToken,
+    pub ca_pem: Option<Vec<u8>>,
+}
+
+impl ClientAccess {
+    /// Reads the token (`token_file`, else the environment) and the CA certificate, if given.
+    pub fn load(
+        token_file: Option<&std::path::Path>,
+        tls_ca: Option<&std::path::Path>,
+    ) -> Result<ClientAccess, String> {
+        let token = gaitmap_common::token::Token::load(token_file)?;
+        let ca_pem =
+            match tls_ca {
+                Some(path) => Some(std::fs::read(path).map_err(|e| {
+                    format!("cannot read the CA certificate {}: {e}", path.display())
+                })?),
+                None => None,
+            };
+        Ok(ClientAccess {
+            token: BearerToken::new(token.map(|t| t.header()))?,
+            ca_pem,
+        })
+    }
+
+    /// The endpoint of the master at `url` with this access's TLS settings.
+    pub fn endpoint(&self, url: &str) -> Result<Endpoint, String> {
+        endpoint(url, self.ca_pem.clone())
+    }
+}
+
+/// Puts the master's bearer token (an `authorization` header value) on every call of a client,
+/// or nothing when the master needs none.
+#[derive(Clone, Debug, Default)]
+pub struct BearerToken(Option<MetadataValue<Ascii>>);
+
+impl BearerToken {
+    /// The interceptor for `header` (as `Token::header` gives it).
+    pub fn new(header: Option<String>) -> Result<BearerToken, String> {
+        match header {
+            None => Ok(BearerToken(None)),
+            Some(h) => h
+                .parse()
+                .map(|v| BearerToken(Some(v)))
+                .map_err(|_| "the token is not a valid header value".to_string()),
+        }
+    }
+}
+
+impl tonic::service::Interceptor for BearerToken {
+    fn call(
+        &mut self,
+        mut request: tonic::Request<()>,
+    ) -> Result<tonic::Request<()>, tonic::Status> {
+        if let Some(value) = &self.0 {
+            request
+                .metadata_mut()
+                .insert("authorization", value.clone());
+        }
+        Ok(request)
+    }
+}
 
 /// The endpoint of a master at `url`: `http://host:port`, or `https://host:port` with the PEM
 /// certificate of the CA that signed the master's certificate.

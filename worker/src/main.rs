@@ -44,25 +44,8 @@ struct Cli {
     give_up_after: u64,
 }
 
-/// Adds the bearer token to every call.
-#[derive(Clone)]
-struct Auth(Option<tonic::metadata::MetadataValue<tonic::metadata::Ascii>>);
-
-impl tonic::service::Interceptor for Auth {
-    fn call(
-        &mut self,
-        mut request: tonic::Request<()>,
-    ) -> Result<tonic::Request<()>, tonic::Status> {
-        if let Some(value) = &self.0 {
-            request
-                .metadata_mut()
-                .insert("authorization", value.clone());
-        }
-        Ok(request)
-    }
-}
-
-type Client = EvaluationClient<tonic::service::interceptor::InterceptedService<Channel, Auth>>;
+type Client =
+    EvaluationClient<tonic::service::interceptor::InterceptedService<Channel, pb::BearerToken>>;
 
 fn main() -> std::process::ExitCode {
     tracing_subscriber::fmt()
@@ -92,15 +75,17 @@ fn main() -> std::process::ExitCode {
 }
 
 /// Connects, retrying with exponential back-off up to `give_up`.
-async fn connect(url: &str, ca: Option<Vec<u8>>, give_up: Duration, auth: Auth) -> Result<Client> {
-    let endpoint = pb::endpoint(url, ca).map_err(anyhow::Error::msg)?;
+async fn connect(url: &str, access: &pb::ClientAccess, give_up: Duration) -> Result<Client> {
+    let endpoint = access.endpoint(url).map_err(anyhow::Error::msg)?;
     let start = tokio::time::Instant::now();
     let mut delay = Duration::from_millis(100);
     loop {
         match endpoint.connect().await {
             Ok(channel) => {
-                return Ok(EvaluationClient::with_interceptor(channel, auth)
-                    .max_decoding_message_size(4 * 1024 * 1024))
+                return Ok(
+                    EvaluationClient::with_interceptor(channel, access.token.clone())
+                        .max_decoding_message_size(4 * 1024 * 1024),
+                )
             }
             Err(e) if start.elapsed() < give_up => {
                 tracing::warn!(error = %e, retry_in = ?delay, "master not reachable");
@@ -127,24 +112,9 @@ async fn run(cli: Cli) -> Result<()> {
     })
     .await??;
 
-    let token = gaitmap_common::token::Token::load(cli.token_file.as_deref())
+    let access = pb::ClientAccess::load(cli.token_file.as_deref(), cli.tls_ca.as_deref())
         .map_err(anyhow::Error::msg)?;
-    let auth = Auth(match token {
-        Some(t) => Some(
-            t.header()
-                .parse()
-                .context("the token is not a valid header value")?,
-        ),
-        None => None,
-    });
-    let ca = match &cli.tls_ca {
-        Some(path) => Some(
-            std::fs::read(path)
-                .with_context(|| format!("cannot read the CA certificate {}", path.display()))?,
-        ),
-        None => None,
-    };
-    let mut client: Client = connect(&cli.master, ca, give_up, auth).await?;
+    let mut client: Client = connect(&cli.master, &access, give_up).await?;
     let join = client
         .join(pb::JoinRequest {
             name: name.clone(),
