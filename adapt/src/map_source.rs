@@ -95,14 +95,10 @@ fn from_master(url: &str, args: &MapArgs) -> Result<AdaptationMap> {
         .build()
         .context("cannot start the network runtime")?;
     runtime.block_on(async {
-        let channel = access
-            .endpoint(url)
-            .map_err(anyhow::Error::msg)?
-            .connect()
+        let mut client = access
+            .archive_client(url)
             .await
-            .with_context(|| format!("cannot reach the master at {url}"))?;
-        let mut client = pb::archive_client::ArchiveClient::with_interceptor(channel, access.token)
-            .max_decoding_message_size(16 * 1024 * 1024);
+            .map_err(anyhow::Error::msg)?;
         let refused = |s: tonic::Status| anyhow::anyhow!("the master refused: {}", s.message());
         let info = client
             .info(pb::InfoRequest {})

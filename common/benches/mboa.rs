@@ -15,7 +15,13 @@ fn synthetic_map(niches: usize, rng: &mut rand_chacha::ChaCha8Rng) -> Adaptation
         let centroid: Vec<f64> = (0..6).map(|_| rng.random()).collect();
         let descriptor: Vec<f64> = (0..6).map(|_| rng.random()).collect();
         let genome: Vec<f64> = (0..32).map(|_| rng.random()).collect();
-        map.push(niche as u32, rng.random::<f64>() * 1.5, &centroid, &descriptor, &genome);
+        map.push(
+            niche as u32,
+            rng.random::<f64>() * 1.5,
+            &centroid,
+            &descriptor,
+            &genome,
+        );
     }
     map
 }

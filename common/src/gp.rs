@@ -159,6 +159,7 @@ impl GaussianProcess {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
     use rapier3d::na::{DMatrix, DVector};
 
     const KERNEL: Matern52 = Matern52 {
@@ -221,13 +222,8 @@ mod tests {
     #[test]
     fn incremental_updates_equal_a_full_solve() {
         let (n, dim, noise) = (60usize, 6usize, 1.0316);
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12345);
+        let mut next = || rng.random::<f64>();
         let points: Vec<f64> = (0..n * dim).map(|_| next()).collect();
         let mut gp = GaussianProcess::new(KERNEL, noise, dim, points.clone());
         let observed: Vec<usize> = (0..12).map(|i| (i * 7) % n).collect();

@@ -10,14 +10,10 @@ pub fn status(url: &str, access: &pb::ClientAccess) -> Result<()> {
         .build()
         .context("cannot start the network runtime")?;
     let info = runtime.block_on(async {
-        let channel = access
-            .endpoint(url)
-            .map_err(anyhow::Error::msg)?
-            .connect()
+        let mut client = access
+            .archive_client(url)
             .await
-            .with_context(|| format!("cannot reach the master at {url}"))?;
-        let mut client =
-            pb::archive_client::ArchiveClient::with_interceptor(channel, access.token.clone());
+            .map_err(anyhow::Error::msg)?;
         let info = client
             .info(pb::InfoRequest {})
             .await

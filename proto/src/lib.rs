@@ -43,6 +43,27 @@ impl ClientAccess {
     pub fn endpoint(&self, url: &str) -> Result<Endpoint, String> {
         endpoint(url, self.ca_pem.clone())
     }
+
+    /// A client of the archive service of the master at `url`, connected.
+    pub async fn archive_client(
+        &self,
+        url: &str,
+    ) -> Result<
+        archive_client::ArchiveClient<
+            tonic::service::interceptor::InterceptedService<tonic::transport::Channel, BearerToken>,
+        >,
+        String,
+    > {
+        let channel = self
+            .endpoint(url)?
+            .connect()
+            .await
+            .map_err(|e| format!("cannot reach the master at {url}: {e}"))?;
+        Ok(
+            archive_client::ArchiveClient::with_interceptor(channel, self.token.clone())
+                .max_decoding_message_size(16 * 1024 * 1024),
+        )
+    }
 }
 
 /// Puts the master's bearer token (an `authorization` header value) on every call of a client,
