@@ -118,12 +118,15 @@ fn report(
 /// Evaluates every combination of `scenario` on all cores and prints one row per combination.
 fn scenario_table(sim: &Simulator, genome: &Genome, scenario: Scenario) -> Result<()> {
     let combinations = scenario.combinations();
-    let results =
-        crate::parallel::map_on_cores(&combinations, crate::parallel::cores(), |failed| {
+    let results = gaitmap_common::parallel::map_on_cores(
+        &combinations,
+        gaitmap_common::parallel::cores(),
+        |failed| {
             let start = Instant::now();
             let e = sim.evaluate(genome, Mode::Damaged { failed: failed.0 });
             (e, start.elapsed().as_secs_f64())
-        });
+        },
+    );
     let mut out = std::io::stdout().lock();
     writeln!(
         out,

@@ -5,7 +5,6 @@
 mod eval;
 mod manual;
 mod map_source;
-mod parallel;
 mod session;
 mod session_log;
 

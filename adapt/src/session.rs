@@ -6,17 +6,16 @@
 
 use crate::manual::Operator;
 use crate::map_source::MapArgs;
-use crate::parallel;
 use crate::session_log::{self, Header, LogRecord, SessionLog, TrialRecord};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use gaitmap_common::damage::{FailedLegs, Scenario};
 use gaitmap_common::gaits::ReferenceGait;
-use gaitmap_common::genome::Genome;
 use gaitmap_common::mboa::{
     AdaptationMap, Bonus, Decision, GpInputs, Mboa, MboaSettings, Preset, StopReason, StopTest,
 };
-use gaitmap_common::sim::{Mode, SimSettings, Simulator};
+use gaitmap_common::parallel;
+use gaitmap_common::sim::{SimSettings, Simulator};
 use serde::de::DeserializeOwned;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -168,23 +167,11 @@ pub struct SimRunner {
     pub failed: FailedLegs,
 }
 
-impl SimRunner {
-    fn measure(&self, genome: &Genome) -> f64 {
-        self.sim
-            .evaluate(
-                genome,
-                Mode::Damaged {
-                    failed: self.failed.0,
-                },
-            )
-            .performance
-    }
-}
-
 impl TrialRunner for SimRunner {
     fn run(&mut self, trial: &TrialView) -> Result<Measurement> {
-        let genome = Genome::new(trial.genome).context("the map holds an invalid genome")?;
-        Ok(Measurement::Distance(self.measure(&genome)))
+        Ok(Measurement::Distance(
+            self.sim.trial(trial.genome, &self.failed),
+        ))
     }
 }
 
@@ -462,11 +449,7 @@ fn tripod_performance(header: &Header) -> Result<f64> {
         duration: header.duration_s,
         ..SimSettings::default()
     })?;
-    Ok(SimRunner {
-        sim,
-        failed: failed_of(header),
-    }
-    .measure(&ReferenceGait::Tripod.genome()))
+    Ok(sim.trial(&ReferenceGait::Tripod.genome().0, &failed_of(header)))
 }
 
 /// One simulated session per combination of `scenario`, on all cores, and a table.
@@ -488,7 +471,7 @@ fn scenario_sessions(args: &RunArgs, scenario: Scenario) -> Result<()> {
             let Ending::Finished(reason) = ending else {
                 bail!("a simulated session cannot quit");
             };
-            let tripod = runner.measure(&ReferenceGait::Tripod.genome());
+            let tripod = runner.sim.trial(&ReferenceGait::Tripod.genome().0, &failed);
             Ok(report(
                 &mboa,
                 &map,

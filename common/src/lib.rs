@@ -16,6 +16,7 @@ pub mod hash;
 pub mod kinematics;
 pub mod mboa;
 pub mod numbers;
+pub mod parallel;
 pub mod quality;
 pub mod robot;
 pub mod sim;

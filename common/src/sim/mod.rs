@@ -192,6 +192,16 @@ impl Simulator {
         self.run(genome, mode, None)
     }
 
+    /// An adaptation trial: the performance of `genes` on the robot with `failed` legs (the
+    /// damaged-robot evaluation, never stopped early). Genes that are not a valid genome, or an
+    /// infeasible gait, walk nowhere: 0.
+    pub fn trial(&self, genes: &[f64], failed: &crate::damage::FailedLegs) -> f64 {
+        Genome::new(genes).map_or(0.0, |genome| {
+            self.evaluate(&genome, Mode::Damaged { failed: failed.0 })
+                .performance
+        })
+    }
+
     /// As [`Simulator::evaluate`], calling `trace` after every physics step.
     pub fn evaluate_traced(
         &self,

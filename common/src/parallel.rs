@@ -1,4 +1,5 @@
-//! Spreading independent simulations (damage combinations) over every core.
+//! Spreading independent pieces of work (simulations of damage combinations, adaptation cases)
+//! over every core.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
