@@ -1,0 +1,296 @@
+//! The adaptation experiment: M-BOA on every finished map for each of the 21 damage
+//! combinations, and the reference tripod under each combination, spread over all cores. Each
+//! case is appended to `adaptation/records.jsonl` (and synced) as soon as it is done, so an
+//! interrupted experiment skips its finished cases when run again. The records then give a tidy
+//! CSV and the reference layout: per size, one row per combination and one column per map.
+
+use crate::layout::{ExperimentDir, FinishedMap};
+use anyhow::{Context, Result};
+use gaitmap_common::damage::{FailedLegs, Scenario};
+use gaitmap_common::gaits::ReferenceGait;
+use gaitmap_common::mboa::{AdaptationMap, Mboa, MboaSettings};
+use gaitmap_common::parallel::map_on_cores;
+use gaitmap_common::sim::{SimSettings, Simulator};
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// One finished case: M-BOA on one map under one damage, or the tripod under one damage.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseRecord {
+    /// `adapted` or `tripod`.
+    pub kind: String,
+    /// The map's name (`{niches}-seed{seed}`); empty for the tripod.
+    pub map: String,
+    pub niches: usize,
+    pub seed: u64,
+    pub scenario: String,
+    /// `1,4` or `none`.
+    pub failed_legs: String,
+    /// Trials M-BOA used (0 for the tripod).
+    pub trials: usize,
+    /// The best trial's distance (the tripod's), m per trial (5 s in the paper).
+    pub performance_m: f64,
+    pub speed_m_per_s: f64,
+    pub best_niche: Option<u32>,
+    pub stop: String,
+}
+
+impl CaseRecord {
+    fn key(&self) -> (String, String, String) {
+        (
+            self.kind.clone(),
+            self.map.clone(),
+            self.failed_legs.clone(),
+        )
+    }
+}
+
+/// Every damage combination with its scenario, S0 to S4 (21 in all).
+pub fn combinations() -> Vec<(Scenario, FailedLegs)> {
+    Scenario::ALL
+        .iter()
+        .flat_map(|&s| s.combinations().into_iter().map(move |f| (s, f)))
+        .collect()
+}
+
+enum Case<'a> {
+    Tripod(Scenario, FailedLegs),
+    Adapted(&'a FinishedMap, usize, Scenario, FailedLegs),
+}
+
+/// Reads the records so far; a line torn by an interruption is dropped.
+pub fn read_records(path: &Path) -> Result<Vec<CaseRecord>> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(Vec::new());
+    };
+    let mut records = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        match serde_json::from_str(line) {
+            Ok(r) => records.push(r),
+            Err(_) if n + 1 == text.lines().count() && !text.ends_with('\n') => {}
+            Err(e) => anyhow::bail!(
+                "line {} of {} is not a case record: {e}",
+                n + 1,
+                path.display()
+            ),
+        }
+    }
+    Ok(records)
+}
+
+/// Runs every case not yet recorded, with `settings`, on `threads` threads; returns how many
+/// cases ran and how many were already done.
+pub fn run(
+    exp: &ExperimentDir,
+    settings: MboaSettings,
+    threads: usize,
+    progress: &(dyn Fn(&CaseRecord) + Sync),
+) -> Result<(usize, usize)> {
+    let maps = exp.finished_maps()?;
+    // Trials last as long as the maps' evaluations (5 s in the paper), so predictions and
+    // measurements share units.
+    let Some(duration) = maps.first().map(|m| m.duration) else {
+        anyhow::bail!("{} has no finished map yet", exp.root.display());
+    };
+    if let Some(m) = maps.iter().find(|m| m.duration != duration) {
+        anyhow::bail!(
+            "map {} was built with {} s evaluations, {} with {duration} s: an experiment's maps must share one",
+            m.name,
+            m.duration,
+            maps[0].name
+        );
+    }
+    let loaded: Vec<AdaptationMap> = maps
+        .iter()
+        .map(|m| {
+            m.adaptation_map()
+                .with_context(|| format!("cannot load map {}", m.name))
+        })
+        .collect::<Result<_>>()?;
+    let dir = exp.adaptation_dir();
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("records.jsonl");
+    let existing = read_records(&path)?;
+    // Rewrite without a torn tail before appending.
+    let clean: String = existing
+        .iter()
+        .map(|r| serde_json::to_string(r).map(|s| s + "\n"))
+        .collect::<Result<_, _>>()?;
+    gaitmap_common::files::write_atomic(&path, clean.as_bytes())?;
+    let done: HashSet<_> = existing.iter().map(CaseRecord::key).collect();
+
+    let mut cases = Vec::new();
+    for (scenario, failed) in combinations() {
+        cases.push(Case::Tripod(scenario, failed));
+    }
+    for (i, m) in maps.iter().enumerate() {
+        for (scenario, failed) in combinations() {
+            cases.push(Case::Adapted(m, i, scenario, failed));
+        }
+    }
+    let key = |c: &Case| match c {
+        Case::Tripod(_, f) => ("tripod".to_string(), String::new(), f.to_string()),
+        Case::Adapted(m, _, _, f) => ("adapted".to_string(), m.name.clone(), f.to_string()),
+    };
+    let todo: Vec<Case> = cases
+        .into_iter()
+        .filter(|c| !done.contains(&key(c)))
+        .collect();
+    let file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let file = Mutex::new(file);
+    let sim = Simulator::new(SimSettings {
+        duration,
+        ..SimSettings::default()
+    })?;
+    let results = map_on_cores(&todo, threads, |case| -> Result<()> {
+        let record = match *case {
+            Case::Tripod(scenario, failed) => {
+                let p = sim.trial(&ReferenceGait::Tripod.genome().0, &failed);
+                CaseRecord {
+                    kind: "tripod".into(),
+                    map: String::new(),
+                    niches: 0,
+                    seed: 0,
+                    scenario: scenario.to_string(),
+                    failed_legs: failed.to_string(),
+                    trials: 0,
+                    performance_m: p,
+                    speed_m_per_s: p / duration,
+                    best_niche: None,
+                    stop: String::new(),
+                }
+            }
+            Case::Adapted(m, i, scenario, failed) => {
+                let map = &loaded[i];
+                let mut mboa = Mboa::new(map, settings)?;
+                let stop = mboa.run(&mut |c| sim.trial(map.genome(c), &failed))?;
+                let best = *mboa.best().expect("a finished search has a trial");
+                CaseRecord {
+                    kind: "adapted".into(),
+                    map: m.name.clone(),
+                    niches: m.niches,
+                    seed: m.seed,
+                    scenario: scenario.to_string(),
+                    failed_legs: failed.to_string(),
+                    trials: mboa.trials().len(),
+                    performance_m: best.measured,
+                    speed_m_per_s: best.measured / duration,
+                    best_niche: Some(best.niche),
+                    stop: serde_json::to_value(&stop)?["reason"]
+                        .as_str()
+                        .unwrap_or_default()
+                        .to_string(),
+                }
+            }
+        };
+        let line = serde_json::to_string(&record)? + "\n";
+        let mut f = file.lock().unwrap_or_else(|p| p.into_inner());
+        f.write_all(line.as_bytes())
+            .and_then(|()| f.sync_data())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        drop(f);
+        progress(&record);
+        Ok(())
+    });
+    let ran = results.len();
+    results.into_iter().collect::<Result<Vec<()>>>()?;
+    write_tables(exp)?;
+    Ok((ran, existing.len()))
+}
+
+/// Writes `cases.csv` and, per size, `trials_{size}.dat` and `performance_{size}.dat`.
+pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
+    let dir = exp.adaptation_dir();
+    let mut records = read_records(&dir.join("records.jsonl"))?;
+    let order: Vec<String> = combinations().iter().map(|(_, f)| f.to_string()).collect();
+    let rank = |f: &str| order.iter().position(|o| o == f).unwrap_or(usize::MAX);
+    records.sort_by(|a, b| {
+        (&a.kind, a.niches, a.seed, rank(&a.failed_legs)).cmp(&(
+            &b.kind,
+            b.niches,
+            b.seed,
+            rank(&b.failed_legs),
+        ))
+    });
+    let mut csv = String::from(
+        "kind,map,niches,seed,scenario,failed_legs,trials,performance_m,speed_m_per_s,best_niche,stop\n",
+    );
+    for r in &records {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},\"{}\",{},{:?},{:?},{},{}",
+            r.kind,
+            r.map,
+            r.niches,
+            r.seed,
+            r.scenario,
+            r.failed_legs,
+            r.trials,
+            r.performance_m,
+            r.speed_m_per_s,
+            r.best_niche.map_or(String::new(), |n| n.to_string()),
+            r.stop
+        );
+    }
+    gaitmap_common::files::write_atomic(&dir.join("cases.csv"), csv.as_bytes())?;
+    let mut sizes: Vec<usize> = records
+        .iter()
+        .filter(|r| r.kind == "adapted")
+        .map(|r| r.niches)
+        .collect();
+    sizes.sort();
+    sizes.dedup();
+    for size in sizes {
+        let mut seeds: Vec<u64> = records
+            .iter()
+            .filter(|r| r.kind == "adapted" && r.niches == size)
+            .map(|r| r.seed)
+            .collect();
+        seeds.sort();
+        seeds.dedup();
+        for (what, value) in [
+            (
+                "trials",
+                (|r: &CaseRecord| r.trials.to_string()) as fn(&CaseRecord) -> String,
+            ),
+            ("performance", |r: &CaseRecord| {
+                format!("{:?}", r.performance_m)
+            }),
+        ] {
+            let mut table = format!(
+                "# {what} of M-BOA on the {size}-niche maps: one row per damage combination ({}), one column per map (seeds {})\n",
+                order.join(" "),
+                seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(" ")
+            );
+            for f in &order {
+                let row: Vec<String> = seeds
+                    .iter()
+                    .map(|&s| {
+                        records
+                            .iter()
+                            .find(|r| {
+                                r.kind == "adapted"
+                                    && r.niches == size
+                                    && r.seed == s
+                                    && &r.failed_legs == f
+                            })
+                            .map_or("nan".to_string(), value)
+                    })
+                    .collect();
+                let _ = writeln!(table, "{}", row.join(" "));
+            }
+            gaitmap_common::files::write_atomic(
+                &dir.join(format!("{what}_{size}.dat")),
+                table.as_bytes(),
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,134 @@
+//! An experiment directory: `maps/{niches}-seed{seed}/` run directories (one per map, each a
+//! normal `gaitmap-master` run directory), `quality.csv`, `adaptation/` (case records, CSV,
+//! tables), `stats.csv` and `stats.md`, and `figures/`.
+
+use anyhow::{bail, Context, Result};
+use gaitmap_common::archive::TextMap;
+use gaitmap_common::cvt::{reference_file_name, Centroids};
+use gaitmap_common::mboa::AdaptationMap;
+use gaitmap_common::robot::LEG_COUNT;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The root of an experiment.
+#[derive(Clone, Debug)]
+pub struct ExperimentDir {
+    pub root: PathBuf,
+}
+
+/// A map of the experiment whose run has finished (its summary exists).
+#[derive(Clone, Debug)]
+pub struct FinishedMap {
+    /// `{niches}-seed{seed}`.
+    pub name: String,
+    pub niches: usize,
+    pub seed: u64,
+    pub dir: PathBuf,
+    /// The final archive dump (reference text format).
+    pub archive: PathBuf,
+    /// Seconds per evaluation the map was built with (performances are per this long).
+    pub duration: f64,
+}
+
+impl FinishedMap {
+    /// The map's centroid file.
+    pub fn centroids(&self) -> PathBuf {
+        self.dir.join(reference_file_name(self.niches, LEG_COUNT))
+    }
+
+    /// The final map in the CVT's niche numbering.
+    pub fn load(&self) -> Result<gaitmap_common::archive::Archive> {
+        let centroids = Arc::new(Centroids::load(&self.centroids())?);
+        Ok(TextMap::load(&self.archive, LEG_COUNT)?.into_archive(centroids))
+    }
+
+    /// The final map as M-BOA needs it.
+    pub fn adaptation_map(&self) -> Result<AdaptationMap> {
+        Ok(AdaptationMap::from_archive(&self.load()?))
+    }
+}
+
+/// `{niches}-seed{seed}` parsed.
+fn parse_map_name(name: &str) -> Option<(usize, u64)> {
+    let (niches, seed) = name.split_once("-seed")?;
+    Some((niches.parse().ok()?, seed.parse().ok()?))
+}
+
+impl ExperimentDir {
+    pub fn new(root: &Path) -> ExperimentDir {
+        ExperimentDir {
+            root: root.to_path_buf(),
+        }
+    }
+
+    /// Where map `seed` of size `niches` runs.
+    pub fn map_dir(&self, niches: usize, seed: u64) -> PathBuf {
+        self.root.join("maps").join(format!("{niches}-seed{seed}"))
+    }
+
+    pub fn adaptation_dir(&self) -> PathBuf {
+        self.root.join("adaptation")
+    }
+
+    pub fn figures_dir(&self) -> PathBuf {
+        self.root.join("figures")
+    }
+
+    /// The finished maps, by size then seed.
+    pub fn finished_maps(&self) -> Result<Vec<FinishedMap>> {
+        let maps = self.root.join("maps");
+        let entries = std::fs::read_dir(&maps).with_context(|| {
+            format!(
+                "{} has no maps/ directory: run the map-size experiment first",
+                self.root.display()
+            )
+        })?;
+        let mut found = Vec::new();
+        for entry in entries {
+            let dir = entry?.path();
+            let name = dir
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or_default()
+                .to_string();
+            let Some((niches, seed)) = parse_map_name(&name) else {
+                continue;
+            };
+            let Ok(summary) = std::fs::read_to_string(dir.join("summary.json")) else {
+                continue;
+            };
+            let summary: serde_json::Value = serde_json::from_str(&summary)
+                .with_context(|| format!("{}/summary.json is not JSON", dir.display()))?;
+            let Some(archive) = summary["final_archive"].as_str() else {
+                bail!("{}/summary.json names no final archive", dir.display());
+            };
+            let config = dir.join("config.toml");
+            let config: toml::Table = std::fs::read_to_string(&config)
+                .with_context(|| format!("cannot read {}", config.display()))?
+                .parse()
+                .with_context(|| format!("{} is not TOML", config.display()))?;
+            let Some(duration) = config.get("duration").and_then(toml::Value::as_float) else {
+                bail!("{}/config.toml has no duration", dir.display());
+            };
+            found.push(FinishedMap {
+                name,
+                niches,
+                seed,
+                archive: dir.join(archive),
+                duration,
+                dir,
+            });
+        }
+        found.sort_by_key(|m| (m.niches, m.seed));
+        Ok(found)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn map_names() {
+        assert_eq!(super::parse_map_name("20000-seed3"), Some((20000, 3)));
+        assert_eq!(super::parse_map_name("notes"), None);
+    }
+}

@@ -1,0 +1,256 @@
+//! gaitmap-experiments: the paper's experiments as commands over an experiment directory.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use gaitmap_common::damage::FailedLegs;
+use gaitmap_common::gaits::ReferenceGait;
+use gaitmap_common::genome::Genome;
+use gaitmap_common::mboa::{MboaSettings, Preset};
+use gaitmap_experiments::layout::ExperimentDir;
+use gaitmap_experiments::maps::{self, Launcher, MapPlan, MapStep};
+use gaitmap_experiments::{adaptation, plots, stats};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "gaitmap-experiments",
+    version,
+    about = "The paper's experiments: map sizes, adaptation to 21 damage combinations, statistics, figures"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build R maps per size (seeds 1..R), here or as cluster jobs, then their quality table.
+    #[command(
+        after_help = "Examples:\n  gaitmap-experiments maps exp --sizes 20000,40000 --repeats 20 -- --preset paper-20k\n  gaitmap-experiments maps exp --sizes 1000,2000 --repeats 3 -- --budget 20000\n  gaitmap-experiments maps exp --sizes 20000,40000 --repeats 20 --launcher slurm -- --preset paper-20k\n\nFlags after -- go to every `gaitmap-master run`. Finished maps are skipped and\ninterrupted ones resumed, so the same command continues an experiment."
+    )]
+    Maps(MapsArgs),
+    /// The quality metrics of every finished map, per size, to DIR/quality.csv.
+    Quality(DirArgs),
+    /// M-BOA on every finished map under each of the 21 damage combinations, and the tripod; resumable.
+    #[command(
+        after_help = "Example:\n  gaitmap-experiments adapt exp\n\nWrites DIR/adaptation/records.jsonl (one record per case, appended as each finishes),\ncases.csv, and per size trials_{size}.dat and performance_{size}.dat (a row per combination,\na column per map). Run it again after an interruption: finished cases are skipped."
+    )]
+    Adapt(AdaptArgs),
+    /// Welch's t-tests: adapted vs tripod per size, and between sizes per scenario; DIR/stats.csv and stats.md.
+    Stats(DirArgs),
+    /// Every figure of the experiment (PNG and SVG) in DIR/figures.
+    Figures(DirArgs),
+    /// A gait's gait diagram and body path (PNG and SVG).
+    #[command(
+        after_help = "Examples:\n  gaitmap-experiments gait tripod --out figures/tripod\n  gaitmap-experiments gait tripod --failed-legs 1 --out figures/tripod_leg1\n  gaitmap-experiments gait --genome 0.7,0.6,...   (32 genes)"
+    )]
+    Gait(GaitArgs),
+}
+
+#[derive(Args)]
+struct DirArgs {
+    /// The experiment directory.
+    dir: PathBuf,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LauncherArg {
+    Local,
+    Slurm,
+    Pbs,
+}
+
+#[derive(Args)]
+struct MapsArgs {
+    /// The experiment directory.
+    dir: PathBuf,
+    /// Map sizes (niches), comma-separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    sizes: Vec<usize>,
+    /// Maps per size (seeds 1..R).
+    #[arg(long, default_value_t = 20)]
+    repeats: u64,
+    /// Where the maps are built: here, or one Slurm or PBS job per map.
+    #[arg(long, value_enum, default_value = "local")]
+    launcher: LauncherArg,
+    /// The job script for slurm/pbs (default: deploy/slurm/gaitmap-map.sbatch or deploy/pbs/gaitmap-map.pbs).
+    #[arg(long)]
+    script: Option<PathBuf>,
+    /// Flags for every `gaitmap-master run` (after --).
+    #[arg(last = true)]
+    run_flags: Vec<String>,
+}
+
+#[derive(Args)]
+struct AdaptArgs {
+    /// The experiment directory.
+    dir: PathBuf,
+    /// M-BOA settings: mailer2021 (the paper's code) or cully2015.
+    #[arg(long, default_value = "mailer2021", value_parser = ["mailer2021", "cully2015"])]
+    preset: String,
+    /// Threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct GaitArgs {
+    /// A named gait: tripod, wave or quadruped.
+    #[arg(conflicts_with = "genome", required_unless_present = "genome")]
+    name: Option<ReferenceGait>,
+    /// A genome: 32 genes in [0, 1], comma-separated or as a JSON array.
+    #[arg(long, allow_hyphen_values = true)]
+    genome: Option<String>,
+    /// Failed legs, e.g. `1,4`.
+    #[arg(long, default_value = "none")]
+    failed_legs: FailedLegs,
+    /// Seconds of walking.
+    #[arg(long, default_value_t = 5.0)]
+    duration: f64,
+    /// Output stem: writes STEM_diagram.png/.svg and STEM_path.png/.svg.
+    #[arg(long, default_value = "gait")]
+    out: PathBuf,
+}
+
+/// A sibling binary of this one (cargo puts the workspace's binaries side by side).
+fn sibling(name: &str) -> Result<PathBuf> {
+    let exe = std::env::current_exe().context("cannot find this program's path")?;
+    let path = exe.with_file_name(name);
+    if !path.exists() {
+        bail!(
+            "{} is missing: build the workspace (cargo build --release)",
+            path.display()
+        );
+    }
+    Ok(path)
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    gaitmap_common::files::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn maps_cmd(args: &MapsArgs) -> Result<()> {
+    let exp = ExperimentDir::new(&args.dir);
+    let plan = MapPlan {
+        sizes: args.sizes.clone(),
+        repeats: args.repeats,
+        run_flags: args.run_flags.clone(),
+    };
+    let (launcher, default_script) = match args.launcher {
+        LauncherArg::Local => (Launcher::Local, PathBuf::new()),
+        LauncherArg::Slurm => (
+            Launcher::Slurm,
+            PathBuf::from("deploy/slurm/gaitmap-map.sbatch"),
+        ),
+        LauncherArg::Pbs => (Launcher::Pbs, PathBuf::from("deploy/pbs/gaitmap-map.pbs")),
+    };
+    let script = args.script.clone().unwrap_or(default_script);
+    maps::build(
+        &exp,
+        &plan,
+        launcher,
+        &sibling("gaitmap-master")?,
+        &script,
+        &mut |name, step| match step {
+            MapStep::AlreadyFinished => println!("map {name}: already finished"),
+            MapStep::Built => println!("map {name}: built"),
+            MapStep::Resumed => println!("map {name}: resumed and finished"),
+            MapStep::Submitted(job) => println!("map {name}: submitted ({job})"),
+        },
+    )?;
+    if launcher == Launcher::Local {
+        quality_cmd(&exp)?;
+    }
+    Ok(())
+}
+
+fn quality_cmd(exp: &ExperimentDir) -> Result<()> {
+    let (csv, _) = maps::quality_table(exp)?;
+    write(&exp.root.join("quality.csv"), &csv)
+}
+
+fn adapt_cmd(args: &AdaptArgs) -> Result<()> {
+    let exp = ExperimentDir::new(&args.dir);
+    let preset = if args.preset == "cully2015" {
+        Preset::Cully2015
+    } else {
+        Preset::Mailer2021
+    };
+    let threads = args.threads.unwrap_or_else(gaitmap_common::parallel::cores);
+    let (ran, skipped) = adaptation::run(&exp, MboaSettings::preset(preset), threads, &|r| {
+        eprintln!(
+            "{} {} legs {}: {} trials, {:.4} m/s",
+            r.kind,
+            if r.map.is_empty() { "-" } else { &r.map },
+            r.failed_legs,
+            r.trials,
+            r.speed_m_per_s
+        );
+    })?;
+    println!(
+        "{ran} cases run, {skipped} already recorded; tables in {}",
+        exp.adaptation_dir().display()
+    );
+    Ok(())
+}
+
+fn stats_cmd(exp: &ExperimentDir) -> Result<()> {
+    let records = adaptation::read_records(&exp.adaptation_dir().join("records.jsonl"))?;
+    let (_, quality) = maps::quality_table(exp)?;
+    let (csv, md) = stats::render(&stats::compare(&records, &quality));
+    write(&exp.root.join("stats.csv"), &csv)?;
+    write(&exp.root.join("stats.md"), &md)?;
+    print!("{md}");
+    Ok(())
+}
+
+fn figures_cmd(exp: &ExperimentDir) -> Result<()> {
+    for path in plots::experiment_figures(exp)? {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn gait_cmd(args: &GaitArgs) -> Result<()> {
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        bail!(
+            "--duration is {}: it must be a positive number of seconds",
+            args.duration
+        );
+    }
+    let (genome, label) = match (&args.name, &args.genome) {
+        (Some(g), _) => (g.genome(), g.to_string()),
+        (None, Some(text)) => (
+            Genome::parse(text).context("the genome is invalid")?,
+            "genome".to_string(),
+        ),
+        (None, None) => bail!("give a gait name or --genome"),
+    };
+    for path in plots::gait_figures(&genome, &label, args.failed_legs, args.duration, &args.out)? {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Maps(args) => maps_cmd(args),
+        Command::Quality(args) => quality_cmd(&ExperimentDir::new(&args.dir)),
+        Command::Adapt(args) => adapt_cmd(args),
+        Command::Stats(args) => stats_cmd(&ExperimentDir::new(&args.dir)),
+        Command::Figures(args) => figures_cmd(&ExperimentDir::new(&args.dir)),
+        Command::Gait(args) => gait_cmd(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! The map-size experiment: R maps per size (seeds 1..R), each a `gaitmap-master run` in its
+//! own run directory, run here one after another or submitted as cluster jobs; a map already
+//! finished is skipped and one interrupted is resumed from its checkpoint. Then the quality
+//! metrics across the maps of each size.
+
+use crate::layout::ExperimentDir;
+use anyhow::{bail, Context, Result};
+use gaitmap_common::quality::{self, MapQuality};
+use std::fmt::Write as _;
+use std::path::Path;
+use std::process::Command;
+
+/// Which maps to build.
+#[derive(Clone, Debug)]
+pub struct MapPlan {
+    pub sizes: Vec<usize>,
+    pub repeats: u64,
+    /// Further flags for `gaitmap-master run` (a preset, a budget, workers, ...).
+    pub run_flags: Vec<String>,
+}
+
+/// How the maps get built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Launcher {
+    /// One after another on this machine.
+    Local,
+    /// `sbatch SCRIPT` per map.
+    Slurm,
+    /// `qsub SCRIPT` per map.
+    Pbs,
+}
+
+/// What happened to one map.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MapStep {
+    AlreadyFinished,
+    Built,
+    Resumed,
+    Submitted(String),
+}
+
+/// The `gaitmap-master` arguments that build (or continue) map `seed` of size `niches`.
+pub fn master_args(dir: &Path, plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
+    if dir.join("config.toml").exists() {
+        return vec!["resume".into(), dir.display().to_string()];
+    }
+    let mut args: Vec<String> = vec![
+        "run".into(),
+        "--niches".into(),
+        niches.to_string(),
+        "--seed".into(),
+        seed.to_string(),
+        "--out".into(),
+        dir.display().to_string(),
+    ];
+    args.extend(plan.run_flags.iter().cloned());
+    args
+}
+
+/// Builds or submits every map of `plan` that is not finished, reporting each.
+pub fn build(
+    exp: &ExperimentDir,
+    plan: &MapPlan,
+    launcher: Launcher,
+    master: &Path,
+    script: &Path,
+    report: &mut dyn FnMut(&str, &MapStep),
+) -> Result<()> {
+    std::fs::create_dir_all(exp.root.join("maps"))
+        .with_context(|| format!("cannot create {}/maps", exp.root.display()))?;
+    for &niches in &plan.sizes {
+        for seed in 1..=plan.repeats {
+            let dir = exp.map_dir(niches, seed);
+            let name = format!("{niches}-seed{seed}");
+            if dir.join("summary.json").exists() {
+                report(&name, &MapStep::AlreadyFinished);
+                continue;
+            }
+            let resuming = dir.join("config.toml").exists();
+            let args = master_args(&dir, plan, niches, seed);
+            let step = match launcher {
+                Launcher::Local => {
+                    let status = Command::new(master)
+                        .args(&args)
+                        .status()
+                        .with_context(|| format!("cannot start {}", master.display()))?;
+                    if !status.success() {
+                        bail!("gaitmap-master {} failed ({status})", args.join(" "));
+                    }
+                    if !dir.join("summary.json").exists() {
+                        bail!(
+                            "map {name} was interrupted; run the same command again to resume it"
+                        );
+                    }
+                    if resuming {
+                        MapStep::Resumed
+                    } else {
+                        MapStep::Built
+                    }
+                }
+                Launcher::Slurm | Launcher::Pbs => {
+                    let (tool, name_flag) = match launcher {
+                        Launcher::Slurm => ("sbatch", "--job-name"),
+                        _ => ("qsub", "-N"),
+                    };
+                    let out = Command::new(tool)
+                        .args([name_flag, &format!("gaitmap-{name}")])
+                        .arg(script)
+                        .args(&args)
+                        .output()
+                        .with_context(|| {
+                            format!("cannot run {tool}: is the scheduler installed?")
+                        })?;
+                    if !out.status.success() {
+                        bail!(
+                            "{tool} refused map {name}: {}",
+                            String::from_utf8_lossy(&out.stderr).trim()
+                        );
+                    }
+                    MapStep::Submitted(String::from_utf8_lossy(&out.stdout).trim().to_string())
+                }
+            };
+            report(&name, &step);
+        }
+    }
+    Ok(())
+}
+
+/// The quality of every finished map, per size: `size,map,seed,<metrics>` as CSV.
+pub fn quality_table(exp: &ExperimentDir) -> Result<(String, Vec<(usize, MapQuality)>)> {
+    let maps = exp.finished_maps()?;
+    if maps.is_empty() {
+        bail!("{} has no finished map yet", exp.root.display());
+    }
+    let mut csv = String::from(
+        "size,map,seed,global_performance,global_reliability,precision,coverage,qd_score\n",
+    );
+    let mut all = Vec::new();
+    let mut sizes: Vec<usize> = maps.iter().map(|m| m.niches).collect();
+    sizes.dedup();
+    for size in sizes {
+        let group: Vec<_> = maps.iter().filter(|m| m.niches == size).collect();
+        let mut performances = Vec::new();
+        for m in &group {
+            performances.push(quality::niche_performances(&m.load()?));
+        }
+        let q = quality::map_quality(&performances).map_err(anyhow::Error::msg)?;
+        for (m, q) in group.iter().zip(q) {
+            let _ = writeln!(
+                csv,
+                "{size},{},{},{:?},{:?},{:?},{:?},{:?}",
+                m.name,
+                m.seed,
+                q.global_performance,
+                q.global_reliability,
+                q.precision,
+                q.coverage,
+                q.qd_score
+            );
+            all.push((size, q));
+        }
+    }
+    Ok((csv, all))
+}

@@ -1,0 +1,314 @@
+//! Welch's t-test (two samples, unequal variances): t, the Welch-Satterthwaite degrees of
+//! freedom, and the two-sided p value from Student's t distribution, computed with the
+//! regularised incomplete beta function (a continued fraction) so no statistics crate is needed.
+
+/// The outcome of a Welch test of sample a against sample b.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Welch {
+    pub n_a: usize,
+    pub n_b: usize,
+    pub mean_a: f64,
+    pub mean_b: f64,
+    /// Positive when a's mean is larger.
+    pub t: f64,
+    pub df: f64,
+    /// Two-sided.
+    pub p: f64,
+}
+
+fn mean_var(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
+    (mean, var)
+}
+
+/// Welch's test; None when a sample has fewer than two values or both have no variance.
+pub fn welch(a: &[f64], b: &[f64]) -> Option<Welch> {
+    if a.len() < 2 || b.len() < 2 {
+        return None;
+    }
+    let ((ma, va), (mb, vb)) = (mean_var(a), mean_var(b));
+    let (sa, sb) = (va / a.len() as f64, vb / b.len() as f64);
+    if sa + sb == 0.0 {
+        return None;
+    }
+    let t = (ma - mb) / (sa + sb).sqrt();
+    let df =
+        (sa + sb).powi(2) / (sa * sa / (a.len() as f64 - 1.0) + sb * sb / (b.len() as f64 - 1.0));
+    Some(Welch {
+        n_a: a.len(),
+        n_b: b.len(),
+        mean_a: ma,
+        mean_b: mb,
+        t,
+        df,
+        p: student_t_two_sided(t, df),
+    })
+}
+
+/// P(|T| >= |t|) for Student's t with `df` degrees of freedom.
+pub fn student_t_two_sided(t: f64, df: f64) -> f64 {
+    incomplete_beta(df / 2.0, 0.5, df / (df + t * t))
+}
+
+/// ln Gamma(x) for x > 0 (Lanczos, g = 7, 9 terms).
+fn ln_gamma(x: f64) -> f64 {
+    const C: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        let pi = std::f64::consts::PI;
+        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut a = C[0];
+    let t = x + 7.5;
+    for (i, c) in C.iter().enumerate().skip(1) {
+        a += c / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// The regularised incomplete beta function I_x(a, b).
+pub fn incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let front =
+        (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
+    // The continued fraction converges fast for x < (a + 1) / (a + b + 2); use symmetry otherwise.
+    if x < (a + 1.0) / (a + b + 2.0) {
+        front * beta_fraction(a, b, x) / a
+    } else {
+        1.0 - front * beta_fraction(b, a, 1.0 - x) / b
+    }
+}
+
+/// The continued fraction of I_x(a, b) by the modified Lentz method.
+fn beta_fraction(a: f64, b: f64, x: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 - qab * x / qap;
+    if d.abs() < TINY {
+        d = TINY;
+    }
+    d = 1.0 / d;
+    let mut h = d;
+    for m in 1..=300 {
+        let m = m as f64;
+        let m2 = 2.0 * m;
+        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+        d = 1.0 + aa * d;
+        d = if d.abs() < TINY { TINY } else { d };
+        c = 1.0 + aa / c;
+        c = if c.abs() < TINY { TINY } else { c };
+        d = 1.0 / d;
+        h *= d * c;
+        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+        d = 1.0 + aa * d;
+        d = if d.abs() < TINY { TINY } else { d };
+        c = 1.0 + aa / c;
+        c = if c.abs() < TINY { TINY } else { c };
+        d = 1.0 / d;
+        let delta = d * c;
+        h *= delta;
+        if (delta - 1.0).abs() < 1e-15 {
+            break;
+        }
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs()
+    }
+
+    // scipy 1.x: ttest_ind(A, B, equal_var=False), t.sf(12, 30) * 2.
+    const SCIPY_T: f64 = 4.790770810139519;
+    const SCIPY_DF: f64 = 10.371404688958505;
+    const SCIPY_P: f64 = 0.0006623432472687945;
+    const SCIPY_TINY: f64 = 5.580185415199261e-13;
+
+    #[test]
+    fn welch_matches_scipy() {
+        let a = [0.21, 0.25, 0.19, 0.30, 0.27, 0.24];
+        let b = [0.12, 0.18, 0.09, 0.15, 0.20, 0.11, 0.14, 0.16];
+        let w = welch(&a, &b).unwrap();
+        assert!(close(w.t, SCIPY_T, 1e-9), "t = {}", w.t);
+        assert!(close(w.df, SCIPY_DF, 1e-9), "df = {}", w.df);
+        assert!(close(w.p, SCIPY_P, 1e-7), "p = {}", w.p);
+        assert!(welch(&[1.0], &b).is_none());
+        assert!(welch(&[1.0, 1.0], &[1.0, 1.0]).is_none());
+    }
+
+    #[test]
+    fn tiny_p_values_stay_accurate() {
+        assert!(close(student_t_two_sided(12.0, 30.0), SCIPY_TINY, 1e-6));
+        assert!(close(student_t_two_sided(0.0, 5.0), 1.0, 1e-12));
+        assert!(close(incomplete_beta(2.0, 3.0, 0.4), 0.5248, 1e-12));
+    }
+}
+
+/// One line of the statistics report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    pub what: String,
+    pub scenario: String,
+    pub group_a: String,
+    pub group_b: String,
+    pub welch: Option<Welch>,
+}
+
+/// The paper's comparisons: adapted vs tripod speed per size (damaged cases, S1-S4), and for
+/// each pair of sizes global performance, then speed and trials per scenario.
+pub fn compare(
+    records: &[crate::adaptation::CaseRecord],
+    quality: &[(usize, gaitmap_common::quality::MapQuality)],
+) -> Vec<Comparison> {
+    let damaged = |r: &&crate::adaptation::CaseRecord| r.scenario != "S0";
+    let mut sizes: Vec<usize> = records
+        .iter()
+        .filter(|r| r.kind == "adapted")
+        .map(|r| r.niches)
+        .chain(quality.iter().map(|q| q.0))
+        .collect();
+    sizes.sort();
+    sizes.dedup();
+    let tripod: Vec<f64> = records
+        .iter()
+        .filter(|r| r.kind == "tripod")
+        .filter(damaged)
+        .map(|r| r.speed_m_per_s)
+        .collect();
+    let adapted = |size: usize,
+                   scenario: Option<&str>,
+                   f: fn(&crate::adaptation::CaseRecord) -> f64|
+     -> Vec<f64> {
+        records
+            .iter()
+            .filter(|r| r.kind == "adapted" && r.niches == size)
+            .filter(|r| scenario.map_or(r.scenario != "S0", |s| r.scenario == s))
+            .map(f)
+            .collect()
+    };
+    let speed = |r: &crate::adaptation::CaseRecord| r.speed_m_per_s;
+    let trials = |r: &crate::adaptation::CaseRecord| r.trials as f64;
+    let mut out = Vec::new();
+    for &size in &sizes {
+        out.push(Comparison {
+            what: "speed (m/s)".into(),
+            scenario: "S1-S4".into(),
+            group_a: format!("adapted {size}"),
+            group_b: "tripod".into(),
+            welch: welch(&adapted(size, None, speed), &tripod),
+        });
+    }
+    for (i, &a) in sizes.iter().enumerate() {
+        for &b in &sizes[i + 1..] {
+            let gp = |s: usize| -> Vec<f64> {
+                quality
+                    .iter()
+                    .filter(|q| q.0 == s)
+                    .map(|q| q.1.global_performance)
+                    .collect()
+            };
+            out.push(Comparison {
+                what: "global performance".into(),
+                scenario: String::new(),
+                group_a: format!("{a}"),
+                group_b: format!("{b}"),
+                welch: welch(&gp(a), &gp(b)),
+            });
+            for scenario in ["S1", "S2", "S3", "S4"] {
+                for (what, f) in [("speed (m/s)", speed as fn(&_) -> f64), ("trials", trials)] {
+                    out.push(Comparison {
+                        what: what.into(),
+                        scenario: scenario.into(),
+                        group_a: format!("{a}"),
+                        group_b: format!("{b}"),
+                        welch: welch(
+                            &adapted(a, Some(scenario), f),
+                            &adapted(b, Some(scenario), f),
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The comparisons as CSV and as a Markdown table.
+pub fn render(comparisons: &[Comparison]) -> (String, String) {
+    use std::fmt::Write as _;
+    let mut csv = String::from("what,scenario,group_a,group_b,n_a,n_b,mean_a,mean_b,t,df,p\n");
+    let mut md = String::from(
+        "| compared | scenario | a | b | n a | n b | mean a | mean b | t | df | p (two-sided) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in comparisons {
+        match &c.welch {
+            Some(w) => {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},{},{},{:?},{:?},{:?},{:?},{:?}",
+                    c.what,
+                    c.scenario,
+                    c.group_a,
+                    c.group_b,
+                    w.n_a,
+                    w.n_b,
+                    w.mean_a,
+                    w.mean_b,
+                    w.t,
+                    w.df,
+                    w.p
+                );
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.1} | {:.3e} |",
+                    c.what,
+                    c.scenario,
+                    c.group_a,
+                    c.group_b,
+                    w.n_a,
+                    w.n_b,
+                    w.mean_a,
+                    w.mean_b,
+                    w.t,
+                    w.df,
+                    w.p
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},,,,,,,",
+                    c.what, c.scenario, c.group_a, c.group_b
+                );
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | too few values or no variance | | | | | | |",
+                    c.what, c.scenario, c.group_a, c.group_b
+                );
+            }
+        }
+    }
+    (csv, md)
+}
