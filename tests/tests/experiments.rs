@@ -1,0 +1,140 @@
+//! The paper's experiments at a tiny scale, as a user runs them: `gaitmap-experiments maps`
+//! (spawning real `gaitmap-master` runs), `adapt` interrupted and continued, `stats`, `figures`
+//! and `gait`.
+
+use gaitmap_e2e::{binary, scratch};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn experiments(args: &[&str]) -> Output {
+    Command::new(binary("gaitmap-experiments"))
+        .args(args)
+        .output()
+        .expect("gaitmap-experiments runs")
+}
+
+fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn lines(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
+    let dir = scratch("experiments");
+    let exp = dir.join("exp");
+    let exp_s = exp.to_str().unwrap();
+    let cache = dir.join("cache");
+    let maps = [
+        "maps",
+        exp_s,
+        "--sizes",
+        "100,200",
+        "--repeats",
+        "2",
+        "--",
+        "--budget",
+        "4000",
+        "--batch-size",
+        "200",
+        "--duration",
+        "1",
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+    ];
+    let out = ok(experiments(&maps));
+    assert_eq!(out.matches(": built").count(), 4, "{out}");
+    let quality = lines(&exp.join("quality.csv"));
+    assert_eq!(quality.len(), 5, "a header and 4 maps: {quality:?}");
+    assert!(quality[1].starts_with("100,100-seed1,1,"));
+    // The same command again: every map is finished, nothing is rebuilt.
+    let again = ok(experiments(&maps));
+    assert_eq!(again.matches("already finished").count(), 4, "{again}");
+
+    // Adaptation: 21 tripod cases plus 4 maps x 22 combinations (S0 and the 21 damaged).
+    ok(experiments(&["adapt", exp_s]));
+    let records = exp.join("adaptation/records.jsonl");
+    let all = lines(&records);
+    assert_eq!(all.len(), 22 + 4 * 22);
+    // An interruption: the last 10 records never got written, the one before is torn.
+    let kept = &all[..all.len() - 10];
+    let mut text = kept[..kept.len() - 1].join("\n") + "\n";
+    text.push_str(&kept[kept.len() - 1][..20]);
+    std::fs::write(&records, text).unwrap();
+    let resumed = ok(experiments(&["adapt", exp_s]));
+    assert!(
+        resumed.contains(&format!(
+            "11 cases run, {} already recorded",
+            all.len() - 11
+        )),
+        "{resumed}"
+    );
+    let mut before = all.clone();
+    let mut after = lines(&records);
+    before.sort();
+    after.sort();
+    assert_eq!(before, after, "the resumed experiment has the same records");
+    let trials = lines(&exp.join("adaptation/trials_200.dat"));
+    assert_eq!(
+        trials.len(),
+        1 + 22,
+        "a comment and one row per combination"
+    );
+    assert!(trials[1..].iter().all(|row| row.split(' ').count() == 2));
+    let csv = lines(&exp.join("adaptation/cases.csv"));
+    assert_eq!(csv.len(), 1 + all.len());
+
+    let stats = ok(experiments(&["stats", exp_s]));
+    assert!(
+        stats.contains("| speed (m/s) | S1-S4 | adapted 100 | tripod | 42 | 21 |"),
+        "{stats}"
+    );
+    assert!(stats.contains("| trials | S4 | 100 | 200 |"), "{stats}");
+    assert!(lines(&exp.join("stats.csv"))[0].ends_with(",t,df,p"));
+
+    let figures = ok(experiments(&["figures", exp_s]));
+    for name in [
+        "progress",
+        "quality",
+        "adaptation_speed",
+        "adaptation_trials",
+    ] {
+        let png = std::fs::read(exp.join(format!("figures/{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
+        let svg = std::fs::read_to_string(exp.join(format!("figures/{name}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("niches"), "{name}.svg");
+        assert!(figures.contains(&format!("{name}.svg")));
+    }
+    let speed_svg = std::fs::read_to_string(exp.join("figures/adaptation_speed.svg")).unwrap();
+    assert!(speed_svg.contains("tripod, mean speed") && speed_svg.contains("speed (m/s)"));
+
+    let stem = dir.join("tripod");
+    ok(experiments(&[
+        "gait",
+        "tripod",
+        "--failed-legs",
+        "1",
+        "--duration",
+        "1",
+        "--out",
+        stem.to_str().unwrap(),
+    ]));
+    let diagram = std::fs::read_to_string(dir.join("tripod_diagram.svg")).unwrap();
+    assert!(diagram.contains("leg 1 (failed)") && diagram.contains("time (s)"));
+    assert!(dir.join("tripod_path.png").exists());
+    let bad = experiments(&["gait", "--genome", "0.5,2"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).starts_with("error: the genome is invalid"));
+}
