@@ -1,0 +1,140 @@
+//! The Slurm batch script on a real one-node Slurm cluster (`deploy/slurm/local-cluster.sh`
+//! starts one; `.ci/run` does so before running this test): a master and two workers as three
+//! tasks of one job, interrupted by the signal Slurm sends before the wall time, requeued by the
+//! script, resumed, and finished with the archive an uninterrupted local run produces.
+//!
+//! Ignored by plain `cargo test` (it needs the cluster and root); run it with
+//! `cargo test --release -p gaitmap-e2e --test slurm -- --ignored`.
+
+use gaitmap_e2e::{binary, free_port, scratch};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const RUN_FLAGS: [&str; 10] = [
+    "--task",
+    "rastrigin",
+    "--niches",
+    "200",
+    "--budget",
+    "300000",
+    "--batch-size",
+    "100",
+    "--dump-period",
+    "1000000",
+];
+
+fn command(program: &str, args: &[&str]) -> String {
+    let out = Command::new(program)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{program}: {e}"));
+    assert!(
+        out.status.success(),
+        "{program} {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn job_state(job: &str) -> String {
+    command("squeue", &["-h", "-j", job, "-o", "%T"])
+        .trim()
+        .to_string()
+}
+
+fn wait_for(what: &str, timeout: Duration, mut done: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !done() {
+        assert!(start.elapsed() < timeout, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+fn log_lines(run: &Path) -> usize {
+    std::fs::read_to_string(run.join("log.dat")).map_or(0, |t| t.lines().count())
+}
+
+#[test]
+#[ignore = "needs a running Slurm cluster: deploy/slurm/local-cluster.sh"]
+fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
+    let dir = scratch("slurm");
+    let cache = dir.join("cache");
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../deploy/slurm/gaitmap.sbatch");
+    let bin = binary("gaitmap-master").parent().unwrap().to_path_buf();
+
+    let reference = dir.join("reference");
+    let mut args = vec![
+        "run",
+        "--out",
+        reference.to_str().unwrap(),
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+    ];
+    args.extend(RUN_FLAGS);
+    command(binary("gaitmap-master").to_str().unwrap(), &args);
+
+    let run = dir.join("run");
+    let mut sbatch = vec![
+        "--parsable",
+        "--chdir",
+        dir.to_str().unwrap(),
+        script.to_str().unwrap(),
+        run.to_str().unwrap(),
+        "--cvt-cache",
+        cache.to_str().unwrap(),
+    ];
+    sbatch.extend(RUN_FLAGS);
+    let port = free_port().to_string();
+    let out = Command::new("sbatch")
+        .args(&sbatch)
+        .env("GAITMAP_BIN", &bin)
+        .env("GAITMAP_PORT", &port)
+        .env("GAITMAP_CHECKPOINT_SECONDS", "0")
+        .output()
+        .expect("sbatch runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let job = String::from_utf8_lossy(&out.stdout).trim().to_string();
+
+    // Mid-run, the signal Slurm sends before the wall time (--signal=TERM@300).
+    wait_for("the run to get going", Duration::from_secs(180), || {
+        log_lines(&run) >= 300
+    });
+    command("scancel", &["--signal=TERM", &job]);
+    wait_for("the requeue", Duration::from_secs(60), || {
+        job_state(&job) == "PENDING"
+    });
+    assert!(log_lines(&run) < 3000, "the run ended before the signal");
+    // Slurm holds a requeued job back for a while; let it start now.
+    command(
+        "scontrol",
+        &["update", &format!("JobId={job}"), "StartTime=now"],
+    );
+    wait_for("the job to finish", Duration::from_secs(300), || {
+        run.join("summary.json").exists() && job_state(&job).is_empty()
+    });
+    let batch_log = std::fs::read_to_string(dir.join(format!("gaitmap-{job}.out"))).unwrap();
+    assert!(batch_log.contains("requeueing to resume"), "{batch_log}");
+    assert!(batch_log.contains("(restart 1): resuming"), "{batch_log}");
+    assert!(batch_log.contains("finished"), "{batch_log}");
+    let logs = dir.join("run.logs");
+    for task in 0..3 {
+        assert!(
+            logs.join(format!("{job}-task{task}.log")).exists(),
+            "task {task} has its log"
+        );
+    }
+    let master_log = std::fs::read_to_string(logs.join(format!("{job}-task0.log"))).unwrap();
+    assert!(master_log.contains("interrupted: wrote"), "{master_log}");
+    for file in ["archive_300000.dat", "log.dat"] {
+        assert_eq!(
+            std::fs::read(run.join(file)).unwrap(),
+            std::fs::read(reference.join(file)).unwrap(),
+            "{file} differs from the uninterrupted run"
+        );
+    }
+}
