@@ -74,7 +74,7 @@ struct MapsArgs {
     /// Where the maps are built: here, or one Slurm or PBS job per map.
     #[arg(long, value_enum, default_value = "local")]
     launcher: LauncherArg,
-    /// The job script for slurm/pbs (default: deploy/slurm/gaitmap-map.sbatch or deploy/pbs/gaitmap-map.pbs).
+    /// The job script for slurm/pbs (default: deploy/slurm/gaitmap.sbatch or deploy/pbs/gaitmap.pbs).
     #[arg(long)]
     script: Option<PathBuf>,
     /// Flags for every `gaitmap-master run` (after --).
@@ -144,9 +144,9 @@ fn maps_cmd(args: &MapsArgs) -> Result<()> {
         LauncherArg::Local => (Launcher::Local, PathBuf::new()),
         LauncherArg::Slurm => (
             Launcher::Slurm,
-            PathBuf::from("deploy/slurm/gaitmap-map.sbatch"),
+            PathBuf::from("deploy/slurm/gaitmap.sbatch"),
         ),
-        LauncherArg::Pbs => (Launcher::Pbs, PathBuf::from("deploy/pbs/gaitmap-map.pbs")),
+        LauncherArg::Pbs => (Launcher::Pbs, PathBuf::from("deploy/pbs/gaitmap.pbs")),
     };
     let script = args.script.clone().unwrap_or(default_script);
     maps::build(

@@ -39,21 +39,38 @@ pub enum MapStep {
     Submitted(String),
 }
 
-/// The `gaitmap-master` arguments that build (or continue) map `seed` of size `niches`.
+/// The `gaitmap-master run` flags of map `seed` of size `niches` (without `--out`).
+fn run_flags(plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
+    let mut flags = vec![
+        "--niches".to_string(),
+        niches.to_string(),
+        "--seed".to_string(),
+        seed.to_string(),
+    ];
+    flags.extend(plan.run_flags.iter().cloned());
+    flags
+}
+
+/// The `gaitmap-master` arguments that build map `seed` of size `niches` in `dir`, or continue
+/// it when the directory already holds a run.
 pub fn master_args(dir: &Path, plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
     if dir.join("config.toml").exists() {
         return vec!["resume".into(), dir.display().to_string()];
     }
-    let mut args: Vec<String> = vec![
-        "run".into(),
-        "--niches".into(),
-        niches.to_string(),
-        "--seed".into(),
-        seed.to_string(),
-        "--out".into(),
+    let mut args = vec![
+        "run".to_string(),
+        "--out".to_string(),
         dir.display().to_string(),
     ];
-    args.extend(plan.run_flags.iter().cloned());
+    args.extend(run_flags(plan, niches, seed));
+    args
+}
+
+/// The arguments of a job script (deploy/slurm/gaitmap.sbatch, deploy/pbs/gaitmap.pbs): the
+/// run directory, then the run flags; the script itself resumes a directory that holds a run.
+pub fn job_args(dir: &Path, plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
+    let mut args = vec![dir.display().to_string()];
+    args.extend(run_flags(plan, niches, seed));
     args
 }
 
@@ -77,9 +94,9 @@ pub fn build(
                 continue;
             }
             let resuming = dir.join("config.toml").exists();
-            let args = master_args(&dir, plan, niches, seed);
             let step = match launcher {
                 Launcher::Local => {
+                    let args = master_args(&dir, plan, niches, seed);
                     let status = Command::new(master)
                         .args(&args)
                         .status()
@@ -99,18 +116,33 @@ pub fn build(
                     }
                 }
                 Launcher::Slurm | Launcher::Pbs => {
-                    let (tool, name_flag) = match launcher {
-                        Launcher::Slurm => ("sbatch", "--job-name"),
-                        _ => ("qsub", "-N"),
+                    let job = format!("gaitmap-{name}");
+                    let mut command = match launcher {
+                        Launcher::Slurm => {
+                            let mut c = Command::new("sbatch");
+                            c.args(["--job-name", &job])
+                                .arg(script)
+                                .args(job_args(&dir, plan, niches, seed));
+                            c
+                        }
+                        _ => {
+                            // qsub passes no script arguments: the run goes in variables.
+                            let args = job_args(&dir, plan, niches, seed);
+                            let mut c = Command::new("qsub");
+                            c.args(["-N", &job, "-v"])
+                                .arg(format!(
+                                    "GAITMAP_RUN_DIR={},GAITMAP_RUN_FLAGS={}",
+                                    args[0],
+                                    args[1..].join(" ")
+                                ))
+                                .arg(script);
+                            c
+                        }
                     };
-                    let out = Command::new(tool)
-                        .args([name_flag, &format!("gaitmap-{name}")])
-                        .arg(script)
-                        .args(&args)
-                        .output()
-                        .with_context(|| {
-                            format!("cannot run {tool}: is the scheduler installed?")
-                        })?;
+                    let tool = command.get_program().to_string_lossy().into_owned();
+                    let out = command.output().with_context(|| {
+                        format!("cannot run {tool}: is the scheduler installed?")
+                    })?;
                     if !out.status.success() {
                         bail!(
                             "{tool} refused map {name}: {}",
