@@ -2,7 +2,7 @@
 //! `gaitmap-master`, read from the file and from a master serving it over gRPC; and a manual
 //! session driven through a real pipe, quit and resumed.
 
-use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
+use gaitmap_e2e::{binary, free_port, scratch, succeeded, wait_for_port, Process};
 use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
@@ -23,16 +23,6 @@ fn adapt(args: &[&str], stdin: &str) -> Output {
         .write_all(stdin.as_bytes())
         .expect("the session reads its input");
     child.wait_with_output().expect("gaitmap-adapt ends")
-}
-
-fn succeeded(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 fn json(out: &Output) -> serde_json::Value {

@@ -2,7 +2,7 @@
 //! (spawning real `gaitmap-master` runs), `adapt` interrupted and continued, `stats`, `figures`
 //! and `gait`.
 
-use gaitmap_e2e::{binary, scratch};
+use gaitmap_e2e::{binary, scratch, succeeded};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -11,16 +11,6 @@ fn experiments(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("gaitmap-experiments runs")
-}
-
-fn ok(out: Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 fn lines(path: &Path) -> Vec<String> {
@@ -54,17 +44,17 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
         "--cvt-cache",
         cache.to_str().unwrap(),
     ];
-    let out = ok(experiments(&maps));
+    let out = succeeded(&experiments(&maps));
     assert_eq!(out.matches(": built").count(), 4, "{out}");
     let quality = lines(&exp.join("quality.csv"));
     assert_eq!(quality.len(), 5, "a header and 4 maps: {quality:?}");
     assert!(quality[1].starts_with("100,100-seed1,1,"));
     // The same command again: every map is finished, nothing is rebuilt.
-    let again = ok(experiments(&maps));
+    let again = succeeded(&experiments(&maps));
     assert_eq!(again.matches("already finished").count(), 4, "{again}");
 
     // Adaptation: 21 tripod cases plus 4 maps x 22 combinations (S0 and the 21 damaged).
-    ok(experiments(&["adapt", exp_s]));
+    succeeded(&experiments(&["adapt", exp_s]));
     let records = exp.join("adaptation/records.jsonl");
     let all = lines(&records);
     assert_eq!(all.len(), 22 + 4 * 22);
@@ -73,7 +63,7 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     let mut text = kept[..kept.len() - 1].join("\n") + "\n";
     text.push_str(&kept[kept.len() - 1][..20]);
     std::fs::write(&records, text).unwrap();
-    let resumed = ok(experiments(&["adapt", exp_s]));
+    let resumed = succeeded(&experiments(&["adapt", exp_s]));
     assert!(
         resumed.contains(&format!(
             "11 cases run, {} already recorded",
@@ -96,7 +86,7 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     let csv = lines(&exp.join("adaptation/cases.csv"));
     assert_eq!(csv.len(), 1 + all.len());
 
-    let stats = ok(experiments(&["stats", exp_s]));
+    let stats = succeeded(&experiments(&["stats", exp_s]));
     assert!(
         stats.contains("| speed (m/s) | S1-S4 | adapted 100 | tripod | 42 | 21 |"),
         "{stats}"
@@ -104,7 +94,7 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     assert!(stats.contains("| trials | S4 | 100 | 200 |"), "{stats}");
     assert!(lines(&exp.join("stats.csv"))[0].ends_with(",t,df,p"));
 
-    let figures = ok(experiments(&["figures", exp_s]));
+    let figures = succeeded(&experiments(&["figures", exp_s]));
     for name in [
         "progress",
         "quality",
@@ -121,7 +111,7 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     assert!(speed_svg.contains("tripod, mean speed") && speed_svg.contains("speed (m/s)"));
 
     let stem = dir.join("tripod");
-    ok(experiments(&[
+    succeeded(&experiments(&[
         "gait",
         "tripod",
         "--failed-legs",

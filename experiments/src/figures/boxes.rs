@@ -130,13 +130,6 @@ fn draw_panel<DB: DrawingBackend>(
             .label(label)
             .legend(|(x, y)| Cross::new((x + 7, y), 6, RED.stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()
-        .map_err(drawing)?;
+    super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }

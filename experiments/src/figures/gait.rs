@@ -145,14 +145,7 @@ impl Figure for PathFigure {
                 .label("end")
                 .legend(|(x, y)| Circle::new((x + 8, y), 5, RED.filled()));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(drawing)?;
+        super::legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         Ok(())
     }
 }

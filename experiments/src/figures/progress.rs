@@ -129,14 +129,7 @@ impl Figure for ProgressFigure {
                         PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
                     });
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 13))
-                .draw()
-                .map_err(drawing)?;
+            super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         Ok(())
     }
