@@ -194,3 +194,50 @@ pub fn quality_table(exp: &ExperimentDir) -> Result<(String, Vec<(usize, MapQual
     }
     Ok((csv, all))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_new_map_is_run_and_a_started_one_resumed() {
+        let dir = std::env::temp_dir().join(format!("gaitmap-maps-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let plan = MapPlan {
+            sizes: vec![20_000],
+            repeats: 2,
+            run_flags: vec!["--preset".into(), "paper-20k".into()],
+        };
+        let d = dir.display().to_string();
+        assert_eq!(
+            master_args(&dir, &plan, 20_000, 2),
+            [
+                "run",
+                "--out",
+                &d,
+                "--niches",
+                "20000",
+                "--seed",
+                "2",
+                "--preset",
+                "paper-20k"
+            ]
+        );
+        assert_eq!(
+            job_args(&dir, &plan, 20_000, 2),
+            [
+                &d,
+                "--niches",
+                "20000",
+                "--seed",
+                "2",
+                "--preset",
+                "paper-20k"
+            ]
+        );
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("config.toml"), "").unwrap();
+        assert_eq!(master_args(&dir, &plan, 20_000, 2), ["resume", d.as_str()]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
