@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 #[derive(Args, Clone, Debug)]
 pub struct MapArgs {
-    /// The map file: archive_{n}.dat from a run directory (the reference 45-column text format,
+    /// The map file: archive_N.dat from a run directory (the reference 45-column text format,
     /// also as the paper's code wrote it) or a binary gaitmap archive.
     #[arg(long, required_unless_present = "master", conflicts_with = "master")]
     pub map: Option<PathBuf>,

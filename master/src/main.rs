@@ -105,7 +105,7 @@ struct RunArgs {
     /// Genomes per generation.
     #[arg(long)]
     batch_size: Option<usize>,
-    /// Evaluations between archive dumps (archive_{n}.dat; the final one is always written).
+    /// Evaluations between archive dumps (archive_N.dat; the final one is always written).
     #[arg(long)]
     dump_period: Option<u64>,
     /// Seconds of walking per evaluation.
