@@ -1,10 +1,9 @@
-//! Box plots (median, quartiles, whiskers to the furthest value within 1.5 IQR) of values per
-//! category and group (map size), side by side, with optional markers per category (the
-//! tripod's mean speed).
+//! Box plots (median, quartiles, whiskers to the furthest value within 1.5 IQR, the values
+//! beyond as circles) of values per category and group (map size), side by side, with optional
+//! markers per category (the tripod's mean speed).
 
 use super::{drawing, padded_range, Figure, FONT, PALETTE};
 use plotters::coord::Shift;
-use plotters::data::Quartiles;
 use plotters::prelude::*;
 
 /// The values of one group (a map size) in every category.
@@ -52,6 +51,52 @@ impl Figure for BoxesFigure {
     }
 }
 
+/// Tukey's box: quartiles (linear interpolation, as numpy), whiskers at the furthest values
+/// within 1.5 IQR of the box, and the values beyond them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxStats {
+    pub low_whisker: f64,
+    pub q1: f64,
+    pub median: f64,
+    pub q3: f64,
+    pub high_whisker: f64,
+    pub outliers: Vec<f64>,
+}
+
+impl BoxStats {
+    /// The box of `values` (None when empty).
+    pub fn of(values: &[f64]) -> Option<BoxStats> {
+        let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let quantile = |q: f64| {
+            let at = q * (v.len() - 1) as f64;
+            let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+            v[lo] + (v[hi] - v[lo]) * (at - lo as f64)
+        };
+        let (q1, median, q3) = (quantile(0.25), quantile(0.5), quantile(0.75));
+        let (lo_fence, hi_fence) = (q1 - 1.5 * (q3 - q1), q3 + 1.5 * (q3 - q1));
+        let inside: Vec<f64> = v
+            .iter()
+            .copied()
+            .filter(|x| (lo_fence..=hi_fence).contains(x))
+            .collect();
+        Some(BoxStats {
+            low_whisker: inside.first().copied().unwrap_or(q1),
+            q1,
+            median,
+            q3,
+            high_whisker: inside.last().copied().unwrap_or(q3),
+            outliers: v
+                .into_iter()
+                .filter(|x| !(lo_fence..=hi_fence).contains(x))
+                .collect(),
+        })
+    }
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &BoxPanel,
@@ -73,16 +118,20 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d((0..n).into_segmented(), (y.start as f32)..(y.end as f32))
+        .build_cartesian_2d(-0.5..n as f64 - 0.5, y)
         .map_err(drawing)?;
     let categories = panel.categories.clone();
     chart
         .configure_mesh()
         .disable_x_mesh()
         .x_labels(n)
-        .x_label_formatter(&|v| match v {
-            SegmentValue::CenterOf(i) => categories.get(*i).cloned().unwrap_or_default(),
-            _ => String::new(),
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                categories.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
         })
         .y_desc(&panel.y_label)
         .label_style((FONT, 14))
@@ -90,24 +139,37 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()
         .map_err(drawing)?;
     let groups = panel.groups.len().max(1) as f64;
-    let width = (60.0 / groups).clamp(10.0, 40.0);
+    let slot = 0.8 / groups;
+    let half = slot * 0.35;
     for (g, group) in panel.groups.iter().enumerate() {
         let colour = PALETTE[g % PALETTE.len()];
-        let offset = (g as f64 - (groups - 1.0) / 2.0) * (width + 6.0);
-        let boxes: Vec<_> = group
-            .values
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| !v.is_empty())
-            .map(|(i, v)| {
-                Boxplot::new_vertical(SegmentValue::CenterOf(i), &Quartiles::new(v))
-                    .width(width as u32)
-                    .offset(offset)
-                    .style(colour.stroke_width(2))
-            })
-            .collect();
+        let style = colour.stroke_width(2);
+        let mut shapes: Vec<DynElement<'static, DB, (f64, f64)>> = Vec::new();
+        for (i, values) in group.values.iter().enumerate() {
+            let Some(b) = BoxStats::of(values) else {
+                continue;
+            };
+            let x = i as f64 + (g as f64 - (groups - 1.0) / 2.0) * slot;
+            let line =
+                |a: (f64, f64), c: (f64, f64)| PathElement::new(vec![a, c], style).into_dyn();
+            shapes.push(Rectangle::new([(x - half, b.q1), (x + half, b.q3)], style).into_dyn());
+            shapes.push(line((x - half, b.median), (x + half, b.median)));
+            shapes.push(line((x, b.q3), (x, b.high_whisker)));
+            shapes.push(line((x, b.q1), (x, b.low_whisker)));
+            shapes.push(line(
+                (x - half / 2.0, b.high_whisker),
+                (x + half / 2.0, b.high_whisker),
+            ));
+            shapes.push(line(
+                (x - half / 2.0, b.low_whisker),
+                (x + half / 2.0, b.low_whisker),
+            ));
+            for o in b.outliers {
+                shapes.push(Circle::new((x, o), 3, colour.stroke_width(1)).into_dyn());
+            }
+        }
         chart
-            .draw_series(boxes)
+            .draw_series(shapes)
             .map_err(drawing)?
             .label(&group.label)
             .legend(move |(x, y)| {
@@ -115,10 +177,10 @@ fn draw_panel<DB: DrawingBackend>(
             });
     }
     if let Some((label, marks)) = &panel.markers {
-        let points: Vec<_> = marks
+        let points: Vec<(f64, f64)> = marks
             .iter()
             .enumerate()
-            .filter_map(|(i, m)| m.map(|m| (SegmentValue::CenterOf(i), m as f32)))
+            .filter_map(|(i, m)| m.map(|m| (i as f64, m)))
             .collect();
         chart
             .draw_series(
@@ -132,4 +194,23 @@ fn draw_panel<DB: DrawingBackend>(
     }
     super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BoxStats;
+
+    #[test]
+    fn tukey_boxes_as_numpy_computes_quartiles() {
+        let b = BoxStats::of(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 100.0]).unwrap();
+        assert_eq!((b.q1, b.median, b.q3), (3.0, 5.0, 7.0));
+        assert_eq!((b.low_whisker, b.high_whisker), (1.0, 8.0));
+        assert_eq!(b.outliers, vec![100.0]);
+        assert!(BoxStats::of(&[]).is_none());
+        let one = BoxStats::of(&[0.5]).unwrap();
+        assert_eq!(
+            (one.low_whisker, one.median, one.high_whisker),
+            (0.5, 0.5, 0.5)
+        );
+    }
 }

@@ -96,7 +96,7 @@ where
         .map_err(drawing)
 }
 
-/// The range of `values` with a margin, never empty.
+/// The range of `values` with margins, never empty.
 pub fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
@@ -106,6 +106,7 @@ pub fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     if !lo.is_finite() {
         return 0.0..1.0;
     }
+    // More room above, where the legends go.
     let pad = ((hi - lo) * 0.08).max(1e-3);
-    (lo - pad)..(hi + pad)
+    (lo - pad)..(hi + 2.5 * pad)
 }
