@@ -193,10 +193,10 @@ pub fn gait_figures(
     if let gaitmap_common::sim::Termination::Infeasible(why) = &evaluation.termination {
         anyhow::bail!("the gait is infeasible: {why}");
     }
-    let damage = if failed == FailedLegs::default() {
-        "intact robot".to_string()
-    } else {
-        format!("legs {failed} failed")
+    let damage = match failed.legs().len() {
+        0 => "intact robot".to_string(),
+        1 => format!("leg {failed} failed"),
+        _ => format!("legs {failed} failed"),
     };
     let speed = evaluation.performance / duration;
     let dt = duration / contacts.len().max(1) as f64;
