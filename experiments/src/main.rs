@@ -77,6 +77,9 @@ struct MapsArgs {
     /// The job script for slurm/pbs (default: deploy/slurm/gaitmap.sbatch or deploy/pbs/gaitmap.pbs).
     #[arg(long)]
     script: Option<PathBuf>,
+    /// A flag for every sbatch/qsub call, e.g. --job-flag=--ntasks=240 --job-flag=--time=48:00:00.
+    #[arg(long = "job-flag", allow_hyphen_values = true)]
+    job_flags: Vec<String>,
     /// Flags for every `gaitmap-master run` (after --).
     #[arg(last = true)]
     run_flags: Vec<String>,
@@ -139,6 +142,7 @@ fn maps_cmd(args: &MapsArgs) -> Result<()> {
         sizes: args.sizes.clone(),
         repeats: args.repeats,
         run_flags: args.run_flags.clone(),
+        job_flags: args.job_flags.clone(),
     };
     let (launcher, default_script) = match args.launcher {
         LauncherArg::Local => (Launcher::Local, PathBuf::new()),

@@ -17,6 +17,8 @@ pub struct MapPlan {
     pub repeats: u64,
     /// Further flags for `gaitmap-master run` (a preset, a budget, workers, ...).
     pub run_flags: Vec<String>,
+    /// Flags for `sbatch` or `qsub` before the script (tasks, wall time, partition, ...).
+    pub job_flags: Vec<String>,
 }
 
 /// How the maps get built.
@@ -121,6 +123,7 @@ pub fn build(
                         Launcher::Slurm => {
                             let mut c = Command::new("sbatch");
                             c.args(["--job-name", &job])
+                                .args(&plan.job_flags)
                                 .arg(script)
                                 .args(job_args(&dir, plan, niches, seed));
                             c
@@ -129,7 +132,9 @@ pub fn build(
                             // qsub passes no script arguments: the run goes in variables.
                             let args = job_args(&dir, plan, niches, seed);
                             let mut c = Command::new("qsub");
-                            c.args(["-N", &job, "-v"])
+                            c.args(["-N", &job])
+                                .args(&plan.job_flags)
+                                .arg("-v")
                                 .arg(format!(
                                     "GAITMAP_RUN_DIR={},GAITMAP_RUN_FLAGS={}",
                                     args[0],
@@ -207,6 +212,7 @@ mod tests {
             sizes: vec![20_000],
             repeats: 2,
             run_flags: vec!["--preset".into(), "paper-20k".into()],
+            job_flags: Vec::new(),
         };
         let d = dir.display().to_string();
         assert_eq!(
