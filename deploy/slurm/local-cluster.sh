@@ -31,6 +31,9 @@ ClusterName=gaitmap-local
 SlurmctldHost=localhost(127.0.0.1)
 SlurmUser=slurm
 AuthType=auth/munge
+# Job credentials last 10 s instead of 120: a requeued job may start again after that long
+# (Slurm holds it back until the old credential has expired).
+AuthInfo=cred_expire=10
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 SelectType=select/cons_tres

@@ -109,11 +109,8 @@ fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
         job_state(&job) == "PENDING"
     });
     assert!(log_lines(&run) < 3000, "the run ended before the signal");
-    // Slurm holds a requeued job back for a while; let it start now.
-    command(
-        "scontrol",
-        &["update", &format!("JobId={job}"), "StartTime=now"],
-    );
+    // Slurm holds a requeued job back until its old credential expires (cred_expire, 10 s in
+    // deploy/slurm/local-cluster.sh), then starts it again.
     wait_for("the job to finish", Duration::from_secs(300), || {
         run.join("summary.json").exists() && job_state(&job).is_empty()
     });
