@@ -4,7 +4,7 @@
 //! script, resumed, and finished with the archive an uninterrupted local run produces.
 //!
 //! Ignored by plain `cargo test` (it needs the cluster and root); run it with
-//! `cargo test --release -p gaitmap-e2e --test slurm -- --ignored`.
+//! `cargo test --workspace --release --test slurm -- --ignored`.
 
 use gaitmap_e2e::{binary, free_port, scratch};
 use std::path::{Path, PathBuf};
