@@ -201,6 +201,12 @@ fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
         })
         .collect();
     checkpoints.sort();
+    // The last two are kept; a kill between writing a new one and removing the oldest leaves
+    // three, which the next write prunes (checked after the resume below).
+    assert!(
+        (2..=3).contains(&checkpoints.len()),
+        "the last two checkpoints are kept: {checkpoints:?}"
+    );
     assert_eq!(
         checkpoints.len(),
         2,
@@ -232,6 +238,17 @@ fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
     );
     assert!(String::from_utf8_lossy(&resumed.stderr).contains("checksum does not match"));
     same_result(&reference, &out);
+    let left = std::fs::read_dir(&out)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("checkpoint-")
+        })
+        .count();
+    assert_eq!(left, 2, "a finished run keeps its last two checkpoints");
 }
 
 #[test]
