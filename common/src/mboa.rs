@@ -408,7 +408,8 @@ impl<'a> Mboa<'a> {
         if self.settings.stop_test == StopTest::AfterUpdate {
             self.update()?;
         }
-        let threshold = self.settings.alpha * self.scan().0;
+        let (best_prediction, choice) = self.scan();
+        let threshold = self.settings.alpha * best_prediction;
         if best >= threshold {
             return Ok(Decision::Stop(StopReason::GoodEnough { best, threshold }));
         }
@@ -417,8 +418,14 @@ impl<'a> Mboa<'a> {
                 limit: self.settings.trial_limit,
             }));
         }
-        self.update()?;
-        let next = self.scan().1;
+        // After the update the scan above already saw every trial; before it, scan again.
+        let next = match self.settings.stop_test {
+            StopTest::AfterUpdate => choice,
+            StopTest::BeforeUpdate => {
+                self.update()?;
+                self.scan().1
+            }
+        };
         if self.trials.iter().any(|t| t.candidate == next) {
             return Ok(Decision::Stop(StopReason::AlreadyTried {
                 niche: self.map.niches[next],
