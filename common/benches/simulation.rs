@@ -54,7 +54,10 @@ fn main() {
         "  throughput on the varied set: 1 thread {one:.2}/s, 2 threads {two:.2}/s (x{:.2})",
         two / one
     );
-    println!("  reference simulator: about 390 ms per evaluation; target 39 ms");
+    println!(
+        "  the reference simulator, to run beside this in the same session: \
+         python3 tools/reference/hexapod_reference.py --time 5"
+    );
 }
 
 /// Feasible genomes scattered around the tripod (each gene moved by up to +-0.15), seeded.

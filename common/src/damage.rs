@@ -1,4 +1,5 @@
-//! Leg failures: sets of failed legs and the paper's five failure scenarios (21 combinations).
+//! Leg failures: sets of failed legs and the paper's five failure scenarios (S0, no failure, and
+//! the 21 damage combinations of S1-S4).
 
 use crate::robot::LEG_COUNT;
 use std::fmt;
@@ -88,6 +89,9 @@ impl Scenario {
         Scenario::S4,
     ];
 
+    /// The scenarios with failed legs, S1-S4: 21 combinations in all.
+    pub const DAMAGED: [Scenario; 4] = [Scenario::S1, Scenario::S2, Scenario::S3, Scenario::S4];
+
     /// The leg combinations of this scenario, in the paper's order.
     pub fn combinations(self) -> Vec<FailedLegs> {
         let pairs: &[[usize; 2]] = match self {
@@ -124,12 +128,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn twenty_one_combinations_in_all() {
-        let all: Vec<FailedLegs> = Scenario::ALL
-            .iter()
-            .flat_map(|s| s.combinations())
-            .collect();
-        assert_eq!(all.len(), 1 + 6 + 3 + 6 + 6);
+    fn twenty_one_damage_combinations_plus_the_intact_robot() {
+        let combinations = |scenarios: &[Scenario]| -> Vec<FailedLegs> {
+            scenarios.iter().flat_map(|s| s.combinations()).collect()
+        };
+        let damaged = combinations(&Scenario::DAMAGED);
+        assert_eq!(damaged.len(), 21);
+        assert!(damaged.iter().all(|f| !f.legs().is_empty()));
+        let all = combinations(&Scenario::ALL);
+        assert_eq!(all.len(), 22);
+        assert_eq!(all[0], FailedLegs::default());
         let unique: std::collections::HashSet<_> = all.iter().collect();
         assert_eq!(unique.len(), all.len());
         assert_eq!(Scenario::S3.combinations()[4].legs(), vec![1, 5]);

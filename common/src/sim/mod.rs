@@ -10,6 +10,8 @@ pub mod trace;
 mod world;
 pub use fingerprint::{Fingerprint, RAPIER_VERSION};
 #[cfg(test)]
+mod fidelity;
+#[cfg(test)]
 mod tests;
 
 pub use world::Part;
@@ -45,12 +47,23 @@ pub struct SimSettings {
     pub dof_damping: f32,
     /// Rapier substeps per step.
     pub solver_iterations: usize,
-    /// Rapier's inner PGS iterations per substep.
+    /// Rapier's inner PGS iterations per substep. PyBullet solves 50; at Rapier's usual 4 the
+    /// friction of a dragged foot is far from converged and the foot sticks (with leg 4 failed
+    /// the tripod turned and walked 0.074 m/s instead of the reference's 0.152).
     pub pgs_iterations: usize,
+    /// Natural frequency of Rapier's soft contacts, Hz (also against the ground). PyBullet's
+    /// contacts are rigid; Rapier's defaults (30 Hz, 60 against fixed bodies) let loaded feet
+    /// sink and stick.
+    pub contact_frequency: f32,
     /// Rapier's length unit (scales its allowed penetration and prediction distance), m.
     pub length_unit: f32,
     /// Contact prediction distance, m (at least `contact_distance`, or near contacts go unseen).
     pub prediction_distance: f32,
+    /// Largest impulse per step that holds a failed leg's joint still, N m s. A failed leg is
+    /// never commanded: as in the reference simulator it stays under PyBullet's default joint
+    /// motor (velocity 0, max impulse 1.0 per step, no position correction), far stronger than
+    /// the servo's rated effort, so a loaded leg drifts a few degrees but never gives way.
+    pub locked_leg_impulse: f64,
 }
 
 impl Default for SimSettings {
@@ -65,9 +78,11 @@ impl Default for SimSettings {
             link_friction: 0.5,
             dof_damping: 0.04,
             solver_iterations: 1,
-            pgs_iterations: 4,
+            pgs_iterations: 24,
+            contact_frequency: 120.0,
             length_unit: 0.1,
             prediction_distance: 0.004,
+            locked_leg_impulse: 1.0,
         }
     }
 }
@@ -76,6 +91,11 @@ impl SimSettings {
     /// Number of physics steps in one evaluation.
     pub fn steps(&self) -> usize {
         (self.duration / self.dt).round() as usize
+    }
+
+    /// The torque that holds a failed leg's joint: the hold impulse spread over one step, N m.
+    pub fn locked_leg_torque(&self) -> f64 {
+        self.locked_leg_impulse / self.dt
     }
 }
 

@@ -77,6 +77,8 @@ pub struct World {
     pub multibody: MultibodyJointHandle,
     /// Servos by leg (0-based) and joint.
     pub servos: [[Servo; JOINTS_PER_LEG]; LEG_COUNT],
+    /// Failed legs (0-based): held still, never commanded.
+    failed: [bool; LEG_COUNT],
     /// Part of every collider, indexed by the collider handle's index.
     parts: Vec<Option<Part>>,
 }
@@ -98,6 +100,8 @@ impl World {
         p.num_solver_iterations = settings.solver_iterations;
         p.num_internal_pgs_iterations = settings.pgs_iterations;
         p.normalized_prediction_distance = settings.prediction_distance / settings.length_unit;
+        p.contact_softness.natural_frequency = settings.contact_frequency;
+        p.static_contact_softness.natural_frequency = settings.contact_frequency;
 
         let options = UrdfLoaderOptions {
             collider_blueprint: ColliderBuilder::default()
@@ -195,13 +199,15 @@ impl World {
             base,
             multibody,
             servos,
+            failed: *failed,
             parts,
         };
         world.pose_joints(initial, settings);
         world
     }
 
-    /// Puts every joint at `angles` with zero velocity and sets the servos' damping and effort.
+    /// Puts every joint at `angles` with zero velocity and sets the servos' damping and effort;
+    /// a failed leg's joints get the hold of [`SimSettings::locked_leg_impulse`] instead.
     fn pose_joints(&mut self, angles: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], settings: &SimSettings) {
         let (mb, _) = self
             .physics
@@ -211,12 +217,17 @@ impl World {
         let mut displacement = vec![0.0; mb.ndofs()];
         for (leg, servos) in self.servos.iter().enumerate() {
             for (j, servo) in servos.iter().enumerate() {
+                let max_torque = if self.failed[leg] {
+                    settings.locked_leg_torque()
+                } else {
+                    servo.limits.effort
+                };
                 let link = mb.link_mut(servo.link).expect("servo link");
                 displacement[link.assembly_id()] = angles[leg][j] as Real;
                 link.joint
                     .data
                     .set_motor_velocity(JointAxis::AngX, 0.0, settings.servo_damping)
-                    .set_motor_max_force(JointAxis::AngX, servo.limits.effort as Real);
+                    .set_motor_max_force(JointAxis::AngX, max_torque as Real);
             }
         }
         mb.apply_displacements(&displacement);
@@ -237,14 +248,16 @@ impl World {
         })
     }
 
-    /// Sets every servo's desired velocity: clamp(gain * (target - q), -v_max, v_max).
+    /// Sets every working servo's desired velocity: clamp(gain * (target - q), -v_max, v_max).
+    /// Failed legs are left alone.
     pub fn command(&mut self, targets: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], gain: f64) {
         let (mb, _) = self
             .physics
             .multibody_joints
             .get_mut(self.multibody)
             .expect("robot multibody");
-        for (servos, leg_targets) in self.servos.iter().zip(targets) {
+        let working = self.servos.iter().zip(targets).zip(&self.failed);
+        for ((servos, leg_targets), _) in working.filter(|(_, &failed)| !failed) {
             for (servo, &target) in servos.iter().zip(leg_targets) {
                 let link = mb.link_mut(servo.link).expect("servo link");
                 let q = link.joint.coords()[3] as f64;
