@@ -1,5 +1,6 @@
-//! The adaptation experiment: M-BOA on every finished map for each of the 21 damage
-//! combinations, and the reference tripod under each combination, spread over all cores. Each
+//! The adaptation experiment: M-BOA on every finished map for the intact robot (S0) and each of
+//! the 21 damage combinations (22 cases per map), and the reference tripod under each, spread
+//! over all cores. Each
 //! case is appended to `adaptation/records.jsonl` (and synced) as soon as it is done, so an
 //! interrupted experiment skips its finished cases when run again. The records then give a tidy
 //! CSV and the reference layout: per size, one row per combination and one column per map.
@@ -40,6 +41,17 @@ pub struct CaseRecord {
 }
 
 impl CaseRecord {
+    /// The speed as the paper's tables report it: the tripod's clipped at zero (a tripod that
+    /// drifts backwards under damage is listed as 0), adapted gaits as measured. The record keeps
+    /// the raw value; figures, the tripod table and the Welch tests use this one.
+    pub fn paper_speed(&self) -> f64 {
+        if self.kind == "tripod" {
+            self.speed_m_per_s.max(0.0)
+        } else {
+            self.speed_m_per_s
+        }
+    }
+
     fn key(&self) -> (String, String, String) {
         (
             self.kind.clone(),
@@ -49,7 +61,7 @@ impl CaseRecord {
     }
 }
 
-/// Every damage combination with its scenario, S0 to S4 (21 in all).
+/// The intact robot and every damage combination, with its scenario: S0 to S4, 22 cases.
 pub fn combinations() -> Vec<(Scenario, FailedLegs)> {
     Scenario::ALL
         .iter()
@@ -205,7 +217,9 @@ pub fn run(
     Ok((ran, existing.len()))
 }
 
-/// Writes `cases.csv` and, per size, `trials_{size}.dat` and `performance_{size}.dat`.
+/// Writes `cases.csv`, `performance_tripod.dat` (the tripod's distance per combination,
+/// clipped at zero as in the paper) and, per size, `trials_{size}.dat` and
+/// `performance_{size}.dat`.
 pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
     let dir = exp.adaptation_dir();
     let mut records = read_records(&dir.join("records.jsonl"))?;
@@ -240,6 +254,20 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
         );
     }
     gaitmap_common::files::write_atomic(&dir.join("cases.csv"), csv.as_bytes())?;
+    let mut tripod = format!(
+        "# distance of the tripod per 5-s trial, m, clipped at 0 as in the paper's tables (raw values in cases.csv): one row per damage combination ({})\n",
+        order.join(" ")
+    );
+    for f in &order {
+        let clipped = records
+            .iter()
+            .find(|r| r.kind == "tripod" && &r.failed_legs == f)
+            .map_or("nan".to_string(), |r| {
+                format!("{:?}", r.performance_m.max(0.0))
+            });
+        let _ = writeln!(tripod, "{clipped}");
+    }
+    gaitmap_common::files::write_atomic(&dir.join("performance_tripod.dat"), tripod.as_bytes())?;
     let mut sizes: Vec<usize> = records
         .iter()
         .filter(|r| r.kind == "adapted")

@@ -32,7 +32,7 @@ enum Command {
     Maps(MapsArgs),
     /// The quality metrics of every finished map, per size, to DIR/quality.csv.
     Quality(DirArgs),
-    /// M-BOA on every finished map under each of the 21 damage combinations, and the tripod; resumable.
+    /// M-BOA on every finished map for S0 and each of the 21 damage combinations, and the tripod; resumable.
     #[command(
         after_help = "Example:\n  gaitmap-experiments adapt exp\n\nWrites DIR/adaptation/records.jsonl (one record per case, appended as each finishes),\ncases.csv, and per size trials_{size}.dat and performance_{size}.dat (a row per combination,\na column per map). Run it again after an interruption: finished cases are skipped."
     )]
@@ -205,7 +205,8 @@ fn adapt_cmd(args: &AdaptArgs) -> Result<()> {
 fn stats_cmd(exp: &ExperimentDir) -> Result<()> {
     let records = adaptation::read_records(&exp.adaptation_dir().join("records.jsonl"))?;
     let (_, quality) = maps::quality_table(exp)?;
-    let (csv, md) = stats::render(&stats::compare(&records, &quality));
+    let (csv, table) = stats::render(&stats::compare(&records, &quality));
+    let md = format!("{table}\n{}", stats::GROUPING_NOTE);
     write(&exp.root.join("stats.csv"), &csv)?;
     write(&exp.root.join("stats.md"), &md)?;
     print!("{md}");

@@ -123,7 +123,7 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
             let v: Vec<f64> = records
                 .iter()
                 .filter(|r| r.kind == "tripod" && &r.scenario == sc)
-                .map(|r| r.speed_m_per_s)
+                .map(CaseRecord::paper_speed)
                 .collect();
             (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
         })
@@ -135,7 +135,7 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
             y_label: "speed (m/s)".into(),
             categories: scenarios.clone(),
             groups: groups(|r| r.speed_m_per_s),
-            markers: Some(("tripod, mean speed".into(), tripod)),
+            markers: Some(("tripod, mean speed (clipped at 0)".into(), tripod)),
         }],
     };
     let trials = BoxesFigure {

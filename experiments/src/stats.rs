@@ -135,6 +135,7 @@ fn beta_fraction(a: f64, b: f64, x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::adaptation::CaseRecord;
 
     fn close(a: f64, b: f64, rel: f64) -> bool {
         (a - b).abs() <= rel * b.abs()
@@ -164,6 +165,53 @@ mod tests {
         assert!(close(student_t_two_sided(0.0, 5.0), 1.0, 1e-12));
         assert!(close(incomplete_beta(2.0, 3.0, 0.4), 0.5248, 1e-12));
     }
+
+    fn record(kind: &str, niches: usize, scenario: &str, speed: f64) -> CaseRecord {
+        CaseRecord {
+            kind: kind.into(),
+            map: String::new(),
+            niches,
+            seed: 1,
+            scenario: scenario.into(),
+            failed_legs: String::new(),
+            trials: (speed * 100.0).round() as usize,
+            performance_m: speed * 5.0,
+            speed_m_per_s: speed,
+            best_niche: None,
+            stop: String::new(),
+        }
+    }
+
+    #[test]
+    fn the_tripod_is_clipped_and_s1_to_s3_are_pooled_between_sizes() {
+        let mut records = vec![
+            record("tripod", 0, "S1", 0.15),
+            record("tripod", 0, "S2", -0.014),
+            record("tripod", 0, "S3", 0.09),
+            record("tripod", 0, "S0", 0.28),
+        ];
+        for (i, scenario) in ["S1", "S2", "S3", "S4", "S0"].iter().enumerate() {
+            records.push(record("adapted", 100, scenario, 0.40 + 0.01 * i as f64));
+            records.push(record("adapted", 100, scenario, 0.42 + 0.01 * i as f64));
+            records.push(record("adapted", 200, scenario, 0.30 + 0.02 * i as f64));
+            records.push(record("adapted", 200, scenario, 0.33 + 0.02 * i as f64));
+        }
+        let rows = compare(&records, &[]);
+        let row = |what: &str, scenario: &str, a: &str| {
+            rows.iter()
+                .find(|c| c.what == what && c.scenario == scenario && c.group_a == a)
+                .and_then(|c| c.welch.clone())
+                .unwrap_or_else(|| panic!("no {what} {scenario} {a} row"))
+        };
+        let tripod = row("speed (m/s)", "S1-S4", "adapted 100");
+        assert_eq!((tripod.n_a, tripod.n_b), (8, 3));
+        assert!(close(tripod.mean_b, (0.15 + 0.0 + 0.09) / 3.0, 1e-12));
+        let pooled = row("speed (m/s)", "S1-S3", "100");
+        assert_eq!((pooled.n_a, pooled.n_b), (6, 6));
+        assert!(close(pooled.mean_a, 0.42, 1e-12), "{}", pooled.mean_a);
+        assert!(close(pooled.mean_b, 0.335, 1e-12), "{}", pooled.mean_b);
+        assert_eq!(row("trials", "S4", "100").n_a, 2);
+    }
 }
 
 /// One line of the statistics report.
@@ -176,13 +224,14 @@ pub struct Comparison {
     pub welch: Option<Welch>,
 }
 
-/// The paper's comparisons: adapted vs tripod speed per size (damaged cases, S1-S4), and for
-/// each pair of sizes global performance, then speed and trials per scenario.
+/// The paper's comparisons: adapted vs tripod speed per size (damaged cases, S1-S4 pooled),
+/// and for each pair of sizes global performance, speed pooled over S1-S3 (the paper's claim
+/// that the smaller maps adapt to faster gaits), then speed and trials per scenario.
 pub fn compare(
     records: &[crate::adaptation::CaseRecord],
     quality: &[(usize, gaitmap_common::quality::MapQuality)],
 ) -> Vec<Comparison> {
-    let damaged = |r: &&crate::adaptation::CaseRecord| r.scenario != "S0";
+    use crate::adaptation::CaseRecord;
     let mut sizes: Vec<usize> = records
         .iter()
         .filter(|r| r.kind == "adapted")
@@ -191,25 +240,17 @@ pub fn compare(
         .collect();
     sizes.sort();
     sizes.dedup();
-    let tripod: Vec<f64> = records
-        .iter()
-        .filter(|r| r.kind == "tripod")
-        .filter(damaged)
-        .map(|r| r.speed_m_per_s)
-        .collect();
-    let adapted = |size: usize,
-                   scenario: Option<&str>,
-                   f: fn(&crate::adaptation::CaseRecord) -> f64|
-     -> Vec<f64> {
+    let pooled = |kind: &str, size: usize, scenarios: &[&str], f: fn(&CaseRecord) -> f64| {
         records
             .iter()
-            .filter(|r| r.kind == "adapted" && r.niches == size)
-            .filter(|r| scenario.map_or(r.scenario != "S0", |s| r.scenario == s))
+            .filter(|r| r.kind == kind && (kind == "tripod" || r.niches == size))
+            .filter(|r| scenarios.contains(&r.scenario.as_str()))
             .map(f)
-            .collect()
+            .collect::<Vec<f64>>()
     };
-    let speed = |r: &crate::adaptation::CaseRecord| r.speed_m_per_s;
-    let trials = |r: &crate::adaptation::CaseRecord| r.trials as f64;
+    const DAMAGED: [&str; 4] = ["S1", "S2", "S3", "S4"];
+    let speed = CaseRecord::paper_speed as fn(&CaseRecord) -> f64;
+    let trials = |r: &CaseRecord| r.trials as f64;
     let mut out = Vec::new();
     for &size in &sizes {
         out.push(Comparison {
@@ -217,7 +258,10 @@ pub fn compare(
             scenario: "S1-S4".into(),
             group_a: format!("adapted {size}"),
             group_b: "tripod".into(),
-            welch: welch(&adapted(size, None, speed), &tripod),
+            welch: welch(
+                &pooled("adapted", size, &DAMAGED, speed),
+                &pooled("tripod", 0, &DAMAGED, speed),
+            ),
         });
     }
     for (i, &a) in sizes.iter().enumerate() {
@@ -236,17 +280,27 @@ pub fn compare(
                 group_b: format!("{b}"),
                 welch: welch(&gp(a), &gp(b)),
             });
-            for scenario in ["S1", "S2", "S3", "S4"] {
-                for (what, f) in [("speed (m/s)", speed as fn(&_) -> f64), ("trials", trials)] {
+            let by_size = |scenarios: &[&str], f: fn(&CaseRecord) -> f64| {
+                welch(
+                    &pooled("adapted", a, scenarios, f),
+                    &pooled("adapted", b, scenarios, f),
+                )
+            };
+            out.push(Comparison {
+                what: "speed (m/s)".into(),
+                scenario: "S1-S3".into(),
+                group_a: format!("{a}"),
+                group_b: format!("{b}"),
+                welch: by_size(&DAMAGED[..3], speed),
+            });
+            for scenario in DAMAGED {
+                for (what, f) in [("speed (m/s)", speed), ("trials", trials)] {
                     out.push(Comparison {
                         what: what.into(),
                         scenario: scenario.into(),
                         group_a: format!("{a}"),
                         group_b: format!("{b}"),
-                        welch: welch(
-                            &adapted(a, Some(scenario), f),
-                            &adapted(b, Some(scenario), f),
-                        ),
+                        welch: by_size(&[scenario], f),
                     });
                 }
             }
@@ -254,6 +308,19 @@ pub fn compare(
     }
     out
 }
+
+/// How the rows of `stats.md` group the cases, printed under the table.
+pub const GROUPING_NOTE: &str = "\
+Groupings: every value is one damage combination on one map (the tripod: one combination).
+* `adapted N` vs `tripod`, S1-S4: the best speed M-BOA found on the N-niche maps, over all 21
+  damaged combinations (one or two legs) and all maps, against the tripod over the same 21.
+* `global performance`: one value per map (best speed / 0.5 m/s).
+* A scenario `S1-S3` between sizes: the combinations of S1, S2 and S3 pooled, the paper's
+  comparison for the smaller maps adapting to faster gaits.
+* A single scenario between sizes: only that scenario's combinations, on every map of each size.
+The tripod's speeds are clipped at 0 as in the paper's tables (raw values in
+`adaptation/cases.csv`); the adapted speeds are as measured.
+";
 
 /// The comparisons as CSV and as a Markdown table.
 pub fn render(comparisons: &[Comparison]) -> (String, String) {

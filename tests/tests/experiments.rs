@@ -53,7 +53,7 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     let again = succeeded(&experiments(&maps));
     assert_eq!(again.matches("already finished").count(), 4, "{again}");
 
-    // Adaptation: 21 tripod cases plus 4 maps x 22 combinations (S0 and the 21 damaged).
+    // Adaptation: the tripod and 4 maps, each under S0 and the 21 damage combinations.
     succeeded(&experiments(&["adapt", exp_s]));
     let records = exp.join("adaptation/records.jsonl");
     let all = lines(&records);
@@ -85,6 +85,18 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     assert!(trials[1..].iter().all(|row| row.split(' ').count() == 2));
     let csv = lines(&exp.join("adaptation/cases.csv"));
     assert_eq!(csv.len(), 1 + all.len());
+    let tripod = lines(&exp.join("adaptation/performance_tripod.dat"));
+    assert_eq!(
+        tripod.len(),
+        1 + 22,
+        "a comment and one row per combination"
+    );
+    assert!(
+        tripod[1..]
+            .iter()
+            .all(|row| row.parse::<f64>().is_ok_and(|d| d >= 0.0)),
+        "the tripod table is clipped at 0: {tripod:?}"
+    );
 
     let stats = succeeded(&experiments(&["stats", exp_s]));
     assert!(
@@ -92,6 +104,11 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
         "{stats}"
     );
     assert!(stats.contains("| trials | S4 | 100 | 200 |"), "{stats}");
+    assert!(
+        stats.contains("| speed (m/s) | S1-S3 | 100 | 200 | 63 | 63 |"),
+        "{stats}"
+    );
+    assert!(stats.contains("Groupings:"), "{stats}");
     assert!(lines(&exp.join("stats.csv"))[0].ends_with(",t,df,p"));
 
     let figures = succeeded(&experiments(&["figures", exp_s]));
