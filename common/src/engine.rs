@@ -359,39 +359,52 @@ mod tests {
         assert_eq!(dumps, vec![700, 1400]);
     }
 
-    #[test]
-    fn random_genomes_until_one_percent_then_offspring_of_elites() {
-        let task = Rastrigin {
-            genome_len: 4,
-            descriptor_dim: 2,
+    /// An engine over 200 niches (1 % is 2) whose archive holds elites in the first `filled`
+    /// niches, each with its own genome.
+    fn engine_with_elites(filled: usize) -> MapElites {
+        let c = centroids(200, 2);
+        let mut engine = MapElites::new(small_config(), c.clone(), 4);
+        let genomes: Vec<f64> = (0..filled * 4).map(|i| (i as f64 * 0.137) % 1.0).collect();
+        let results = Results {
+            performance: (0..filled).map(|i| 1.0 + i as f64).collect(),
+            descriptors: (0..filled).flat_map(|i| c.centroid(i).to_vec()).collect(),
         };
-        let mut engine = MapElites::new(
-            EngineConfig {
-                random_init: 0.5,
-                ..small_config()
-            },
-            centroids(20, 2),
-            4,
-        );
-        let first = engine.breed();
-        engine.insert(&first, &task.evaluate(&first));
-        assert!(
-            engine.archive().len() > 10,
-            "50 random genomes fill over half of 20 niches"
-        );
+        engine.insert(&genomes, &results);
+        assert_eq!(engine.archive().len(), filled);
+        engine
+    }
+
+    #[test]
+    fn random_genomes_up_to_one_percent_of_the_niches() {
+        for filled in [0, 1, 2] {
+            let mut engine = engine_with_elites(filled);
+            let mut rng = engine.rng.clone();
+            let expected: Vec<f64> = (0..50 * 4).map(|_| rng.random()).collect();
+            assert_eq!(engine.breed(), expected, "{filled} elites of 200 niches");
+        }
+    }
+
+    #[test]
+    fn past_one_percent_every_child_is_the_sbx_of_two_archived_parents() {
+        let mut engine = engine_with_elites(3);
+        let mut rng = engine.rng.clone();
         let children = engine.breed();
-        // SBX children lie, gene by gene, within reach of some elite genes: with eta = 10 most
-        // genes stay close to a parent. Random genomes would not.
-        let genes: Vec<f64> = engine.archive().elites().flat_map(|e| e.genome).collect();
-        let close = children
-            .iter()
-            .filter(|c| genes.iter().any(|g| (*c - g).abs() < 0.02))
-            .count();
-        assert!(
-            close as f64 > 0.9 * children.len() as f64,
-            "{close} of {}",
-            children.len()
-        );
+        let filled = engine.archive().filled();
+        let mut parents_used = std::collections::HashSet::new();
+        for child in children.chunks(4) {
+            let a = filled[rng.random_range(0..filled.len())] as usize;
+            let b = filled[rng.random_range(0..filled.len())] as usize;
+            parents_used.extend([a, b]);
+            let mut expected = [0.0; 4];
+            engine.config.variation.apply(
+                engine.archive().genome(a),
+                engine.archive().genome(b),
+                &mut expected,
+                &mut rng,
+            );
+            assert_eq!(child, expected);
+        }
+        assert_eq!(parents_used.len(), 3, "parents are drawn from every elite");
     }
 
     #[test]

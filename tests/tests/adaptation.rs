@@ -201,7 +201,42 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
         adapted > tripod,
         "adapted {adapted} m/s, tripod {tripod} m/s: {local}"
     );
-    assert!(local["trials"].as_u64().unwrap() <= 41);
+    // The report is consistent with its own trials: the best is the best measured, at the
+    // trial number it names, and the stop reason holds.
+    let trials = local["all_trials"].as_array().unwrap();
+    assert_eq!(local["trials"].as_u64().unwrap() as usize, trials.len());
+    let measured: Vec<f64> = trials
+        .iter()
+        .map(|t| t["measured"].as_f64().unwrap())
+        .collect();
+    let best = local["best"]["measured_m"].as_f64().unwrap();
+    assert_eq!(best, measured.iter().cloned().fold(f64::MIN, f64::max));
+    let at = local["best"]["trial"].as_u64().unwrap() as usize;
+    assert_eq!(measured[at - 1], best, "{local}");
+    assert_eq!(trials[at - 1]["niche"], local["best"]["niche"]);
+    assert_eq!(
+        adapted,
+        best / 1.0,
+        "1-s trials: speed is distance per second"
+    );
+    match local["stop"]["reason"].as_str().unwrap() {
+        "good-enough" => {
+            assert_eq!(local["stop"]["best"].as_f64().unwrap(), best);
+            assert!(
+                best >= local["stop"]["threshold"].as_f64().unwrap(),
+                "{local}"
+            );
+        }
+        "already-tried" => assert!(
+            trials.iter().any(|t| t["niche"] == local["stop"]["niche"]),
+            "{local}"
+        ),
+        "trial-limit" => assert_eq!(
+            local["stop"]["limit"].as_u64().unwrap() as usize,
+            trials.len()
+        ),
+        other => panic!("unknown stop reason {other}: {local}"),
+    }
 
     let port = free_port();
     let listen = format!("127.0.0.1:{port}");
