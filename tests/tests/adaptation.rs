@@ -185,7 +185,8 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
         .unwrap();
     succeeded(&built);
     let map = out.join("archive_8000.dat");
-    let session = ["run", "--failed-legs", "4", "--duration", "1", "--json"];
+    // Legs 1 and 4 (S2): the tripod walks nowhere, as in the paper, and a map's gait does.
+    let session = ["run", "--failed-legs", "1,4", "--duration", "1", "--json"];
     let centroids = out.join("centroids_300_6.dat");
     let mut args = session.to_vec();
     args.extend([
