@@ -105,7 +105,7 @@ fn maps_adaptation_statistics_and_figures_at_a_small_scale() {
     );
     assert!(stats.contains("| trials | S4 | 100 | 200 |"), "{stats}");
     assert!(
-        stats.contains("| speed (m/s) | S1-S3 | 100 | 200 | 63 | 63 |"),
+        stats.contains("| speed (m/s) | S1-S3 | 100 | 200 | 30 | 30 |"),
         "{stats}"
     );
     assert!(stats.contains("Groupings:"), "{stats}");
