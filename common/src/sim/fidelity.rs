@@ -39,12 +39,6 @@ const REFERENCE: [(&[usize], f64); 21] = [
 /// How far each damaged speed may be from the reference's, m/s.
 const TOLERANCE: f64 = 0.03;
 
-/// Combinations not yet within [`TOLERANCE`], with the bound they are held to meanwhile. Two
-/// adjacent failed legs on one side (2+3, and its mirror image 4+5): the locked legs' tibias
-/// drag on the ground and gaitmap walks about 0.035 m/s faster than the reference. Open work;
-/// the bound keeps them from getting worse.
-const KNOWN_DEVIATIONS: [(&[usize], f64); 2] = [(&[2, 3], 0.045), (&[4, 5], 0.045)];
-
 fn tripod_speeds() -> Vec<(FailedLegs, f64, f64)> {
     let sim = Simulator::new(SimSettings::default()).expect("embedded robot");
     let genome = ReferenceGait::Tripod.genome();
@@ -61,13 +55,9 @@ fn the_damaged_tripod_walks_like_the_reference_in_all_21_combinations() {
     let speeds = tripod_speeds();
     let mut failures = Vec::new();
     for (failed, speed, reference) in &speeds {
-        let bound = KNOWN_DEVIATIONS
-            .iter()
-            .find(|(legs, _)| FailedLegs::of(legs) == *failed)
-            .map_or(TOLERANCE, |&(_, bound)| bound);
-        if (speed - reference).abs() > bound {
+        if (speed - reference).abs() > TOLERANCE {
             failures.push(format!(
-                "legs {failed}: {speed:.4} m/s, reference {reference:.4} (bound {bound})"
+                "legs {failed}: {speed:.4} m/s, reference {reference:.4}"
             ));
         }
     }

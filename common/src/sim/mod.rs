@@ -51,6 +51,10 @@ pub struct SimSettings {
     /// friction of a dragged foot is far from converged and the foot sticks (with leg 4 failed
     /// the tripod turned and walked 0.074 m/s instead of the reference's 0.152).
     pub pgs_iterations: usize,
+    /// Solve friction in every PGS iteration, not only in Rapier's single relaxation pass
+    /// after them (its default): otherwise friction gets one iteration however many the
+    /// solver runs, and dragged feet stick.
+    pub friction_in_bias_pass: bool,
     /// Natural frequency of Rapier's soft contacts, Hz (also against the ground). PyBullet's
     /// contacts are rigid; Rapier's defaults (30 Hz, 60 against fixed bodies) let loaded feet
     /// sink and stick.
@@ -79,6 +83,7 @@ impl Default for SimSettings {
             dof_damping: 0.04,
             solver_iterations: 1,
             pgs_iterations: 24,
+            friction_in_bias_pass: true,
             contact_frequency: 120.0,
             length_unit: 0.1,
             prediction_distance: 0.004,

@@ -32,7 +32,7 @@ fn undamaged_tripod_walks_like_the_reference() {
     assert_eq!(e.termination, Termination::Completed);
     let speed = e.performance / 5.0;
     assert!(
-        (speed / 0.2832 - 1.0).abs() <= 0.05,
+        (speed / 0.2832 - 1.0).abs() <= 0.03,
         "tripod speed {speed} m/s, reference 0.2832"
     );
     assert_eq!(records.len(), 1200);

@@ -102,6 +102,7 @@ impl World {
         p.normalized_prediction_distance = settings.prediction_distance / settings.length_unit;
         p.contact_softness.natural_frequency = settings.contact_frequency;
         p.static_contact_softness.natural_frequency = settings.contact_frequency;
+        p.friction_in_bias_pass = settings.friction_in_bias_pass;
 
         let options = UrdfLoaderOptions {
             collider_blueprint: ColliderBuilder::default()
