@@ -47,9 +47,10 @@ pub struct SimSettings {
     pub dof_damping: f32,
     /// Rapier substeps per step.
     pub solver_iterations: usize,
-    /// Rapier's inner PGS iterations per substep. PyBullet solves 50; at Rapier's usual 4 the
-    /// friction of a dragged foot is far from converged and the foot sticks (with leg 4 failed
-    /// the tripod turned and walked 0.074 m/s instead of the reference's 0.152).
+    /// Rapier's inner PGS iterations per substep. PyBullet solves 50. With friction in every
+    /// iteration, 24 is the fewest measured at which the tripod under each of the 21 damage
+    /// combinations stays within 0.03 m/s of the reference (16 left one case 0.035 off; at
+    /// Rapier's usual 4, with leg 4 failed the tripod turned and walked 0.074 instead of 0.152).
     pub pgs_iterations: usize,
     /// Solve friction in every PGS iteration, not only in Rapier's single relaxation pass
     /// after them (its default): otherwise friction gets one iteration however many the
