@@ -1,9 +1,9 @@
 //! The adaptation experiment: M-BOA on every finished map for the intact robot (S0) and each of
 //! the 21 damage combinations (22 cases per map), and the reference tripod under each, spread
-//! over all cores. Each
-//! case is appended to `adaptation/records.jsonl` (and synced) as soon as it is done, so an
-//! interrupted experiment skips its finished cases when run again. The records then give a tidy
-//! CSV and the reference layout: per size, one row per combination and one column per map.
+//! over all cores. Each case is appended to `adaptation/records.jsonl` (and synced) as soon as
+//! it is done, so an interrupted experiment skips its finished cases when run again. The
+//! records then give a tidy CSV and the reference layout: per size, one row per combination and
+//! one column per map.
 
 use crate::layout::{ExperimentDir, FinishedMap};
 use anyhow::{Context, Result};

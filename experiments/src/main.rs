@@ -34,7 +34,7 @@ enum Command {
     Quality(DirArgs),
     /// M-BOA on every finished map for S0 and each of the 21 damage combinations, and the tripod; resumable.
     #[command(
-        after_help = "Example:\n  gaitmap-experiments adapt exp\n\nWrites DIR/adaptation/records.jsonl (one record per case, appended as each finishes),\ncases.csv, and per size trials_{size}.dat and performance_{size}.dat (a row per combination,\na column per map). Run it again after an interruption: finished cases are skipped."
+        after_help = "Example:\n  gaitmap-experiments adapt exp\n\nWrites DIR/adaptation/records.jsonl (one record per case, appended as each finishes),\ncases.csv, performance_tripod.dat (clipped at 0 as in the paper), and per size trials_{size}.dat\nand performance_{size}.dat (a row per combination, a column per map). Run it again after an\ninterruption: finished cases are skipped."
     )]
     Adapt(AdaptArgs),
     /// Welch's t-tests: adapted vs tripod per size, and between sizes per scenario; DIR/stats.csv and stats.md.
