@@ -186,7 +186,8 @@ pub struct StepRecord {
     pub time: f64,
     /// Base position (x, y, z), m.
     pub position: [f64; 3],
-    /// Base orientation as roll, pitch, yaw, rad.
+    /// Base orientation as roll, pitch, yaw, rad: the rotation is yaw about world z, then pitch
+    /// about y, then roll about x (R = Rz Ry Rx, PyBullet's convention), so yaw is the heading.
     pub orientation: [f64; 3],
     pub joints: [[f64; JOINTS_PER_LEG]; LEG_COUNT],
     pub targets: [[f64; JOINTS_PER_LEG]; LEG_COUNT],
@@ -312,7 +313,7 @@ impl Simulator {
                 *count += on as usize;
             }
             if let Some(trace) = trace.as_mut() {
-                let (roll, pitch, yaw) = base.rotation.to_euler(rapier3d::glamx::EulerRot::XYZ);
+                let (yaw, pitch, roll) = base.rotation.to_euler(rapier3d::glamx::EulerRot::ZYX);
                 trace(&StepRecord {
                     step,
                     time: (step + 1) as f64 * self.settings.dt,
