@@ -45,10 +45,19 @@ impl CaseRecord {
     /// drifts backwards under damage is listed as 0), adapted gaits as measured. The record keeps
     /// the raw value; figures, the tripod table and the Welch tests use this one.
     pub fn paper_speed(&self) -> f64 {
+        self.as_in_the_paper(self.speed_m_per_s)
+    }
+
+    /// The distance per trial as the paper's tables report it (see [`Self::paper_speed`]).
+    pub fn paper_performance_m(&self) -> f64 {
+        self.as_in_the_paper(self.performance_m)
+    }
+
+    fn as_in_the_paper(&self, value: f64) -> f64 {
         if self.kind == "tripod" {
-            self.speed_m_per_s.max(0.0)
+            value.max(0.0)
         } else {
-            self.speed_m_per_s
+            value
         }
     }
 
@@ -263,7 +272,7 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
             .iter()
             .find(|r| r.kind == "tripod" && &r.failed_legs == f)
             .map_or("nan".to_string(), |r| {
-                format!("{:?}", r.performance_m.max(0.0))
+                format!("{:?}", r.paper_performance_m())
             });
         let _ = writeln!(tripod, "{clipped}");
     }

@@ -232,6 +232,7 @@ pub fn compare(
     quality: &[(usize, gaitmap_common::quality::MapQuality)],
 ) -> Vec<Comparison> {
     use crate::adaptation::CaseRecord;
+    use gaitmap_common::damage::Scenario;
     let mut sizes: Vec<usize> = records
         .iter()
         .filter(|r| r.kind == "adapted")
@@ -248,7 +249,8 @@ pub fn compare(
             .map(f)
             .collect::<Vec<f64>>()
     };
-    const DAMAGED: [&str; 4] = ["S1", "S2", "S3", "S4"];
+    let damaged = Scenario::DAMAGED.map(|s| s.to_string());
+    let damaged: Vec<&str> = damaged.iter().map(String::as_str).collect();
     let speed = CaseRecord::paper_speed as fn(&CaseRecord) -> f64;
     let trials = |r: &CaseRecord| r.trials as f64;
     let mut out = Vec::new();
@@ -259,8 +261,8 @@ pub fn compare(
             group_a: format!("adapted {size}"),
             group_b: "tripod".into(),
             welch: welch(
-                &pooled("adapted", size, &DAMAGED, speed),
-                &pooled("tripod", 0, &DAMAGED, speed),
+                &pooled("adapted", size, &damaged, speed),
+                &pooled("tripod", 0, &damaged, speed),
             ),
         });
     }
@@ -291,9 +293,9 @@ pub fn compare(
                 scenario: "S1-S3".into(),
                 group_a: format!("{a}"),
                 group_b: format!("{b}"),
-                welch: by_size(&DAMAGED[..3], speed),
+                welch: by_size(&damaged[..3], speed),
             });
-            for scenario in DAMAGED {
+            for &scenario in &damaged {
                 for (what, f) in [("speed (m/s)", speed), ("trials", trials)] {
                     out.push(Comparison {
                         what: what.into(),
