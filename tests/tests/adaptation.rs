@@ -216,9 +216,8 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
     assert_eq!(measured[at - 1], best, "{local}");
     assert_eq!(trials[at - 1]["niche"], local["best"]["niche"]);
     assert_eq!(
-        adapted,
-        best / 1.0,
-        "1-s trials: speed is distance per second"
+        adapted, best,
+        "1-s trials: the speed is the distance per second"
     );
     match local["stop"]["reason"].as_str().unwrap() {
         "good-enough" => {
