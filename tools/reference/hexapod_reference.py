@@ -186,6 +186,8 @@ def run(cid, urdf, package_root, genes, failed, duration, collisions, trace):
             if p[3] in tibias:
                 feet[tibias[p[3]] - 1] = True
         contact += feet
+        if not failed and trace is None:
+            continue  # nothing more to read: keep the timed loop as lean as the paper's
         angles = {key: c.getJointState(robot, j)[0] for key, (j, *_r) in joints.items()}
         for leg in failed:
             for kind in range(3):
@@ -240,7 +242,10 @@ def main():
     ap.add_argument("--duration", type=float, default=5.0)
     ap.add_argument("--collisions", action="store_true", help="map-building early stops")
     ap.add_argument("--trace", help="write a per-step CSV trace here")
-    ap.add_argument("--time", type=int, metavar="N", help="time N evaluations, print s each")
+    ap.add_argument(
+        "--time", type=int, metavar="N",
+        help="time N map-building evaluations (collision checks on, as the paper's), print s each",
+    )
     args = ap.parse_args()
     urdf = os.path.join(args.seed_robot, "urdf", "hexapod_simplified.urdf")
     if not os.path.exists(urdf):
@@ -250,7 +255,7 @@ def main():
     if args.time:
         start = time.perf_counter()
         for _ in range(args.time):
-            evaluate(urdf, args.seed_robot, genes, failed, args.duration, args.collisions)
+            evaluate(urdf, args.seed_robot, genes, failed, args.duration, not failed)
         per = (time.perf_counter() - start) / args.time
         print(json.dumps({"seconds_per_evaluation": per, "evaluations": args.time}))
         return
