@@ -8,8 +8,10 @@ pub struct KdTree {
     points: Vec<f64>,
     /// Point indices, permuted so every node covers a contiguous range.
     order: Vec<u32>,
-    /// The points in `order`, so a leaf scans contiguous memory.
-    ordered: Vec<f64>,
+    /// The points in `order`, one leaf after another, each leaf stored axis by axis (all its
+    /// first coordinates, then all its second ones...): a leaf's distances are then computed
+    /// several points at a time, each summed over the axes in order as [`squared_distance`] does.
+    leaf_columns: Vec<f64>,
     nodes: Vec<Node>,
 }
 
@@ -41,17 +43,25 @@ impl KdTree {
             dim,
             points,
             order: (0..n as u32).collect(),
-            ordered: Vec::new(),
+            leaf_columns: Vec::new(),
             nodes: Vec::new(),
         };
         if n > 0 {
             tree.build(0, n);
         }
-        tree.ordered = tree
-            .order
-            .iter()
-            .flat_map(|&i| tree.point(i as usize).to_vec())
-            .collect();
+        tree.leaf_columns = vec![0.0; tree.points.len()];
+        for node in &tree.nodes {
+            if let Node::Leaf { start, end } = *node {
+                let (start, end) = (start as usize, end as usize);
+                let columns = &mut tree.leaf_columns[start * dim..end * dim];
+                for (j, &i) in tree.order[start..end].iter().enumerate() {
+                    let point = &tree.points[i as usize * dim..(i as usize + 1) * dim];
+                    for (axis, &v) in point.iter().enumerate() {
+                        columns[axis * (end - start) + j] = v;
+                    }
+                }
+            }
+        }
         tree
     }
 
@@ -159,10 +169,9 @@ impl KdTree {
         match self.nodes[node as usize] {
             Node::Leaf { start, end } => {
                 let (start, end) = (start as usize, end as usize);
-                let points = self.ordered[start * self.dim..end * self.dim].chunks_exact(self.dim);
-                for (&i, point) in self.order[start..end].iter().zip(points) {
+                let distances = self.leaf_distances(start, end, query);
+                for (&i, &d) in self.order[start..end].iter().zip(&distances) {
                     let i = i as usize;
-                    let d = squared_distance(point, query);
                     let last = &best[N - 1];
                     if d < last.1 || (d == last.1 && i < last.0) {
                         let mut at = N - 1;
@@ -199,6 +208,24 @@ impl KdTree {
                 }
             }
         }
+    }
+}
+
+impl KdTree {
+    /// Squared distances from `query` to the points of the leaf covering `start..end`, in order
+    /// (the values [`squared_distance`] gives, bit for bit).
+    #[inline]
+    fn leaf_distances(&self, start: usize, end: usize, query: &[f64]) -> [f64; LEAF_SIZE] {
+        let m = end - start;
+        let columns = &self.leaf_columns[start * self.dim..end * self.dim];
+        let mut distances = [0.0; LEAF_SIZE];
+        for (column, &q) in columns.chunks_exact(m).zip(query) {
+            for (d, &v) in distances[..m].iter_mut().zip(column) {
+                let t = v - q;
+                *d += t * t;
+            }
+        }
+        distances
     }
 }
 
