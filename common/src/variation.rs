@@ -66,13 +66,17 @@ impl Variation {
 /// uniform number spreads the two children c1 <= c2 about the parents, each bounded by its side of
 /// the range, and a second picks c2 with probability 0.5 (else c1). Both numbers are drawn for
 /// every gene, so the generator advances the same way whatever the parents.
+///
+/// Written without data-dependent branches (the pick, the parents' order and the side of the
+/// spread distribution are coin flips a processor cannot predict), with the same arithmetic, in
+/// the same order, as the branching form.
 fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
     let exponent = 1.0 / (eta + 1.0);
-    // beta^-(eta + 1) is an integer power for the usual integer eta: powi is much cheaper.
+    // beta^-(eta + 1) is an integer power for the usual integer eta.
     let integral = (eta + 1.0).fract() == 0.0 && eta + 1.0 <= i32::MAX as f64;
     let decay = |beta: f64| {
         if integral {
-            beta.powi(-(eta as i32 + 1))
+            powi(beta, -(eta as i32 + 1))
         } else {
             beta.powf(-(eta + 1.0))
         }
@@ -84,31 +88,46 @@ fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
             child[i] = x[i];
             continue;
         }
-        let (lo, hi) = if x[i] < y[i] {
-            (x[i], y[i])
-        } else {
-            (y[i], x[i])
-        };
+        let (lo, hi) = (x[i].min(y[i]), x[i].max(y[i]));
         let gap = hi - lo;
         // Only the child that is picked is computed: c2 (above) with probability 0.5, else c1.
         let upper = pick <= 0.5;
-        let beta = if upper {
-            1.0 + 2.0 * (1.0 - hi) / gap
-        } else {
-            1.0 + 2.0 * lo / gap
-        };
+        let room = if upper { 1.0 - hi } else { lo };
+        let beta = 1.0 + 2.0 * room / gap;
         let alpha = 2.0 - decay(beta);
-        let spread = if u <= 1.0 / alpha {
-            (u * alpha).powf(exponent)
+        let inner = u * alpha;
+        let base = if u <= 1.0 / alpha {
+            inner
         } else {
-            (1.0 / (2.0 - u * alpha)).powf(exponent)
+            1.0 / (2.0 - inner)
         };
-        let c = if upper {
-            0.5 * (lo + hi + spread * gap)
-        } else {
-            0.5 * (lo + hi - spread * gap)
-        };
+        let spread = base.powf(exponent) * gap;
+        let c = 0.5 * (lo + hi + if upper { spread } else { -spread });
         child[i] = c.clamp(0.0, 1.0);
+    }
+}
+
+/// `a` to the integer power `n` by repeated squaring, multiplying in the order the compiler's
+/// runtime (`__powidf2`, which `f64::powi` calls) does, so the value is the same, without the
+/// call.
+#[inline]
+fn powi(mut a: f64, n: i32) -> f64 {
+    let mut b = n;
+    let mut r = 1.0;
+    loop {
+        if b & 1 != 0 {
+            r *= a;
+        }
+        b /= 2;
+        if b == 0 {
+            break;
+        }
+        a *= a;
+    }
+    if n < 0 {
+        1.0 / r
+    } else {
+        r
     }
 }
 
@@ -123,7 +142,7 @@ pub fn standard_normal(rng: &mut impl Rng) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     proptest! {
@@ -136,6 +155,66 @@ mod tests {
                 let mut child = [0.0; 8];
                 op.apply(&x, &y, &mut child, &mut rng);
                 prop_assert!(child.iter().all(|c| (0.0..=1.0).contains(c)), "{:?}: {:?}", op, child);
+            }
+        }
+    }
+
+    #[test]
+    fn powi_gives_what_f64_powi_gives() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..10_000 {
+            let a = 1.0 + 40.0 * rng.random::<f64>();
+            for n in [-21, -11, -6, -1, 0, 1, 2, 7, 11] {
+                assert_eq!(powi(a, n).to_bits(), a.powi(n).to_bits(), "{a}^{n}");
+            }
+        }
+    }
+
+    /// SBX as the operator is usually written (both children, then a pick), with f64::powi.
+    fn textbook_sbx(x: &[f64], y: &[f64], eta: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        let spread = |u: f64, beta: f64| {
+            let alpha = 2.0 - beta.powi(-(eta as i32 + 1));
+            if u <= 1.0 / alpha {
+                (u * alpha).powf(1.0 / (eta + 1.0))
+            } else {
+                (1.0 / (2.0 - u * alpha)).powf(1.0 / (eta + 1.0))
+            }
+        };
+        x.iter()
+            .zip(y)
+            .map(|(&a, &b)| {
+                let (u, pick): (f64, f64) = (rng.random(), rng.random());
+                if (a - b).abs() <= 1e-15 {
+                    return a;
+                }
+                let (x1, x2) = if a < b { (a, b) } else { (b, a) };
+                let c1 = 0.5 * (x1 + x2 - spread(u, 1.0 + 2.0 * x1 / (x2 - x1)) * (x2 - x1));
+                let c2 =
+                    0.5 * (x1 + x2 + spread(u, 1.0 + 2.0 * (1.0 - x2) / (x2 - x1)) * (x2 - x1));
+                if pick <= 0.5 {
+                    c2.clamp(0.0, 1.0)
+                } else {
+                    c1.clamp(0.0, 1.0)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sbx_is_the_textbook_operator_bit_for_bit() {
+        let mut parents = ChaCha8Rng::seed_from_u64(10);
+        for eta in [10.0, 2.0, 20.0] {
+            let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(11), ChaCha8Rng::seed_from_u64(11));
+            for _ in 0..2000 {
+                let x: Vec<f64> = (0..32).map(|_| parents.random()).collect();
+                let mut y: Vec<f64> = (0..32).map(|_| parents.random()).collect();
+                y[0] = x[0]; // a shared gene
+                y[1] = if x[1] < 0.5 { 0.0 } else { 1.0 }; // a parent on the bound
+                let mut child = vec![0.0; 32];
+                Variation::Sbx { eta }.apply(&x, &y, &mut child, &mut a);
+                let expected = textbook_sbx(&x, &y, eta, &mut b);
+                let bits = |v: &[f64]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&child), bits(&expected), "eta {eta}");
             }
         }
     }
