@@ -127,11 +127,12 @@ impl Archive {
     /// Inserts a candidate into the niche nearest to its descriptor.
     pub fn insert(&mut self, genome: &[f64], performance: f64, descriptor: &[f64]) -> Insertion {
         let niche = self.centroids.niche_of(descriptor);
-        self.place(niche, genome, performance, descriptor)
+        self.insert_in(niche, genome, performance, descriptor)
     }
 
-    /// Puts a candidate in `niche` if the niche is empty or the candidate strictly better.
-    fn place(
+    /// Puts a candidate in `niche` (the niche of `descriptor`, found beforehand) if the niche is
+    /// empty or the candidate strictly better.
+    pub fn insert_in(
         &mut self,
         niche: usize,
         genome: &[f64],
@@ -357,7 +358,7 @@ impl Archive {
                     "an elite names a niche twice or one that does not exist",
                 ));
             }
-            archive.place(niche, &genome, performance, &descriptor);
+            archive.insert_in(niche, &genome, performance, &descriptor);
         }
         Ok(archive)
     }
@@ -448,7 +449,7 @@ impl TextMap {
         let mut archive = Archive::new(centroids, self.genome_len);
         for (elite, centroid) in self.elites.iter().zip(&self.centroids) {
             let niche = archive.centroids.niche_of(centroid);
-            archive.place(niche, &elite.genome, elite.performance, &elite.descriptor);
+            archive.insert_in(niche, &elite.genome, elite.performance, &elite.descriptor);
         }
         archive
     }

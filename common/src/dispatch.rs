@@ -121,6 +121,17 @@ impl Dispatcher {
         self.in_flight.iter().map(|g| g.chunks.len() - g.done).sum()
     }
 
+    /// Chunks `worker` holds under a lease that has not expired at `now`.
+    pub fn held_by(&self, worker: u64, now: Instant) -> usize {
+        self.in_flight
+            .iter()
+            .flat_map(|f| &f.chunks)
+            .filter(|state| {
+                matches!(state, ChunkState::Leased { worker: w, deadline } if *w == worker && *deadline > now)
+            })
+            .count()
+    }
+
     /// Leases up to `max` chunks to `worker`, oldest generation first: pending chunks and ones
     /// whose lease expired.
     pub fn lease(&mut self, worker: u64, max: usize, now: Instant) -> Vec<Lease> {
@@ -131,12 +142,7 @@ impl Dispatcher {
                 if leases.len() >= max {
                     return leases;
                 }
-                let free = match state {
-                    ChunkState::Pending => true,
-                    ChunkState::Leased { deadline, .. } => *deadline <= now,
-                    ChunkState::Done => false,
-                };
-                if free {
+                if is_leasable(state, now) {
                     *state = ChunkState::Leased { worker, deadline };
                     let start = index * chunk_size * g;
                     let end = ((index + 1) * chunk_size * g).min(flight.genomes.len());
@@ -232,13 +238,29 @@ impl Dispatcher {
         }
         let flight = self.in_flight.pop_front()?;
         let mut results = Results::default();
+        let mut located = true;
         for r in flight.results {
             let r = r.expect("a complete generation has every result");
+            located &= r.niches.len() == r.performance.len();
             results.performance.extend(r.performance);
             results.descriptors.extend(r.descriptors);
+            results.niches.extend(r.niches);
+        }
+        if !located {
+            // Some chunks came without niches: the engine finds them all.
+            results.niches.clear();
         }
         self.taken_up_to = Some(flight.generation);
         Some((flight.generation, flight.genomes, results))
+    }
+}
+
+/// Whether a chunk in `state` may be leased at `now`.
+fn is_leasable(state: &ChunkState, now: Instant) -> bool {
+    match state {
+        ChunkState::Pending => true,
+        ChunkState::Leased { deadline, .. } => *deadline <= now,
+        ChunkState::Done => false,
     }
 }
 
@@ -275,6 +297,7 @@ mod tests {
         Results {
             performance: vec![value; n],
             descriptors: vec![0.5; n * 2],
+            niches: Vec::new(),
         }
     }
 
@@ -327,6 +350,42 @@ mod tests {
             &[1.0; 10].iter().chain(&[2.0]).copied().collect::<Vec<_>>()[..]
         );
         assert!(d.generations().is_empty());
+    }
+
+    #[test]
+    fn a_generation_keeps_its_niches_only_when_every_chunk_brought_them() {
+        for located in [[true, true, true], [true, false, true]] {
+            let mut d = dispatcher();
+            let t = Instant::now();
+            for (lease, with_niches) in d.lease(1, 3, t).into_iter().zip(located) {
+                let n = lease.genomes.len() / 3;
+                let mut r = results(n, 1.0);
+                if with_niches {
+                    r.niches = (0..n as u32).collect();
+                }
+                d.submit(1, lease.chunk, r);
+            }
+            let (_, _, r) = d.take_complete().unwrap();
+            let expected: Vec<u32> = if located.iter().all(|&l| l) {
+                (0..10).chain(0..10).chain(0..5).collect()
+            } else {
+                Vec::new()
+            };
+            assert_eq!(r.niches, expected, "{located:?}");
+        }
+    }
+
+    #[test]
+    fn held_by_counts_live_leases_only() {
+        let mut d = dispatcher();
+        let t = Instant::now();
+        d.lease(1, 2, t);
+        d.lease(2, 1, t);
+        assert_eq!(
+            (d.held_by(1, t), d.held_by(2, t), d.held_by(3, t)),
+            (2, 1, 0)
+        );
+        assert_eq!(d.held_by(1, t + Duration::from_secs(31)), 0, "expired");
     }
 
     #[test]

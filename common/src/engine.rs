@@ -82,6 +82,22 @@ pub struct Results {
     pub performance: Vec<f64>,
     /// Flat: `descriptor_dim` values per result.
     pub descriptors: Vec<f64>,
+    /// The niche of each descriptor when it was found where the results arrived (see
+    /// [`Results::locate`]); empty when the engine is to find them while inserting.
+    pub niches: Vec<u32>,
+}
+
+impl Results {
+    /// Finds the niche of every descriptor. Where a result lands is a pure function of its
+    /// descriptor, so a master does this as results come in, on many threads, and its run loop
+    /// only places them.
+    pub fn locate(&mut self, centroids: &Centroids) {
+        self.niches = self
+            .descriptors
+            .chunks_exact(centroids.dim)
+            .map(|d| centroids.niche_of(d) as u32)
+            .collect();
+    }
 }
 
 /// Anything that turns genomes into (performance, descriptor) pairs.
@@ -151,6 +167,22 @@ impl MapElites {
         }
     }
 
+    /// A run with nothing left to do whose map is `archive`: a finished map, loaded from disk
+    /// and served read-only.
+    pub fn finished(archive: Archive) -> MapElites {
+        MapElites {
+            config: EngineConfig {
+                budget: 0,
+                ..EngineConfig::default()
+            },
+            archive,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            evaluations: 0,
+            since_dump: 0,
+            generation: 0,
+        }
+    }
+
     /// The map so far.
     pub fn archive(&self) -> &Archive {
         &self.archive
@@ -201,12 +233,16 @@ impl MapElites {
     pub fn insert(&mut self, genomes: &[f64], results: &Results) -> GenerationReport {
         let g = self.archive.genome_len();
         let dim = self.archive.centroids().dim;
+        let located = results.niches.len() == results.performance.len();
         for (i, genome) in genomes.chunks(g).enumerate() {
-            self.archive.insert(
-                genome,
-                results.performance[i],
-                &results.descriptors[i * dim..(i + 1) * dim],
-            );
+            let descriptor = &results.descriptors[i * dim..(i + 1) * dim];
+            let niche = if located {
+                results.niches[i] as usize
+            } else {
+                self.archive.centroids().niche_of(descriptor)
+            };
+            self.archive
+                .insert_in(niche, genome, results.performance[i], descriptor);
         }
         let n = (genomes.len() / g) as u64;
         self.evaluations += n;
@@ -368,10 +404,35 @@ mod tests {
         let results = Results {
             performance: (0..filled).map(|i| 1.0 + i as f64).collect(),
             descriptors: (0..filled).flat_map(|i| c.centroid(i).to_vec()).collect(),
+            niches: Vec::new(),
         };
         engine.insert(&genomes, &results);
         assert_eq!(engine.archive().len(), filled);
         engine
+    }
+
+    #[test]
+    fn niches_found_beforehand_build_the_same_archive() {
+        let c = centroids(200, 2);
+        let task = crate::tasks::Rastrigin {
+            genome_len: 4,
+            descriptor_dim: 2,
+        };
+        let (mut plain, mut located) = (
+            MapElites::new(small_config(), c.clone(), 4),
+            MapElites::new(small_config(), c.clone(), 4),
+        );
+        for _ in 0..10 {
+            let genomes = plain.breed();
+            assert_eq!(located.breed(), genomes);
+            let results = task.evaluate(&genomes);
+            let mut with_niches = results.clone();
+            with_niches.locate(&c);
+            assert_eq!(with_niches.niches.len(), results.performance.len());
+            plain.insert(&genomes, &results);
+            located.insert(&genomes, &with_niches);
+        }
+        assert_eq!(plain.archive().to_binary(), located.archive().to_binary());
     }
 
     #[test]
