@@ -6,9 +6,9 @@ use crate::checkpoint::{self, Checkpoint};
 use crate::config::RunConfig;
 use crate::coordinator::{local_worker, Coordinator};
 use crate::http;
+use crate::live::LiveMap;
 use crate::run_dir::RunDir;
 use crate::server;
-use crate::service::Published;
 use anyhow::{bail, Context, Result};
 use gaitmap_common::cvt::{Centroids, CvtProgress};
 use gaitmap_common::engine::MapElites;
@@ -186,10 +186,14 @@ fn drive(
 ) -> Result<Outcome> {
     let Start {
         mut run_dir,
-        mut engine,
+        engine,
         in_flight,
         fingerprint,
     } = start;
+    let evaluations_at_start = engine.evaluations();
+    let centroids = engine.archive().centroids().clone();
+    let first_generation = engine.generation();
+    let map = Arc::new(LiveMap::new(engine, false));
     let evaluator = config.task.evaluator(config.duration, 1)?;
     let genome_len = config.task.genome_len();
     let coordinator = Arc::new(Coordinator::new(
@@ -199,20 +203,13 @@ fn drive(
         workers.lease_time,
         fingerprint.clone(),
     ));
-    let publish = |engine: &MapElites, finished: bool| Published {
-        archive: Arc::new(engine.archive().clone()),
-        evaluations: engine.evaluations(),
-        generation: engine.generation(),
-        finished,
-    };
-    let published = Arc::new(std::sync::RwLock::new(publish(&engine, false)));
     if let Some(addr) = workers.http {
         http::spawn(
             addr,
             http::Sources {
-                published: published.clone(),
+                map: map.clone(),
                 coordinator: coordinator.clone(),
-                evaluations_at_start: engine.evaluations(),
+                evaluations_at_start,
                 started: Instant::now(),
                 total_evaluations: config.engine.total_evaluations(),
             },
@@ -225,9 +222,10 @@ fn drive(
                 coordinator: coordinator.clone(),
                 task: config.task,
                 duration: config.duration,
+                centroids: centroids.clone(),
             }),
             workers.access.clone(),
-            published.clone(),
+            map.clone(),
             config.to_toml(),
         )?),
         None => None,
@@ -235,7 +233,7 @@ fn drive(
     tracing::info!(dir = %run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = workers.local, listen = ?workers.listen, "map build running");
 
     let bar = progress_bar(config.engine.total_evaluations(), "evaluations");
-    bar.set_position(engine.evaluations());
+    bar.set_position(evaluations_at_start);
     let mut last_line = Instant::now();
     let mut last_checkpoint = Instant::now();
     let save = |run_dir: &RunDir, engine: &MapElites, queue: &VecDeque<Vec<f64>>| {
@@ -255,52 +253,59 @@ fn drive(
     // Bred generations not yet inserted, oldest first; generation ids follow the insert count.
     let mut queue: VecDeque<Vec<f64>> = in_flight.into();
     for (i, genomes) in queue.iter().enumerate() {
-        coordinator.dispatch(engine.generation() + i as u64, genomes.clone());
+        coordinator.dispatch(first_generation + i as u64, genomes.clone());
     }
     let depth = config.scheduling.depth();
     let total_generations = config.engine.total_generations();
     let stopping = || stop.load(Ordering::SeqCst);
     let outcome: Result<Option<PathBuf>> = std::thread::scope(|scope| {
         for i in 0..workers.local {
-            let (coordinator, evaluator) = (&coordinator, &evaluator);
+            let (coordinator, evaluator, centroids) = (&coordinator, &evaluator, &centroids);
             scope.spawn(move || {
-                local_worker(coordinator, evaluator.as_ref(), &format!("local-{i}"))
+                local_worker(
+                    coordinator,
+                    evaluator.as_ref(),
+                    centroids,
+                    &format!("local-{i}"),
+                )
             });
         }
         let result = (|| {
             loop {
                 // Keep `depth` generations in flight: breeding generation g + depth happens
                 // right after g is inserted, so the order of breeding is fixed.
-                while queue.len() < depth
-                    && engine.generation() + (queue.len() as u64) < total_generations
                 {
-                    let genomes = engine.breed();
-                    coordinator.dispatch(engine.generation() + queue.len() as u64, genomes.clone());
-                    queue.push_back(genomes);
+                    let mut engine = map.write();
+                    while queue.len() < depth
+                        && engine.generation() + (queue.len() as u64) < total_generations
+                    {
+                        let genomes = engine.breed();
+                        let generation = engine.generation() + queue.len() as u64;
+                        coordinator.dispatch(generation, genomes.clone());
+                        queue.push_back(genomes);
+                    }
                 }
                 if queue.is_empty() {
                     return Ok(None);
                 }
                 if stopping() {
-                    return save(&run_dir, &engine, &queue).map(Some);
+                    return save(&run_dir, &map.read(), &queue).map(Some);
                 }
                 let Some(results) = coordinator.next_complete(&stopping) else {
-                    return save(&run_dir, &engine, &queue).map(Some);
+                    return save(&run_dir, &map.read(), &queue).map(Some);
                 };
                 let genomes = queue.pop_front().expect("a generation was in flight");
-                let report = engine.insert(&genomes, &results);
-                if workers.listen.is_some() || workers.http.is_some() {
-                    *published.write().unwrap_or_else(|p| p.into_inner()) =
-                        publish(&engine, engine.is_done());
-                }
+                let report = map.write().insert(&genomes, &results);
                 run_dir.log(&report.log_line())?;
+                let view = map.read();
                 if report.dump_due {
-                    run_dir.dump(engine.archive(), report.evaluations)?;
+                    run_dir.dump(view.archive(), report.evaluations)?;
                 }
                 if last_checkpoint.elapsed() >= workers.checkpoint_every {
-                    save(&run_dir, &engine, &queue)?;
+                    save(&run_dir, &view, &queue)?;
                     last_checkpoint = Instant::now();
                 }
+                drop(view);
                 let s = &report.stats;
                 bar.set_position(report.evaluations);
                 bar.set_message(format!("{} elites, best {:.3}", s.size, s.max));
@@ -316,6 +321,7 @@ fn drive(
                 }
             }
         })();
+        map.finish();
         coordinator.finish();
         result
     });
@@ -326,6 +332,7 @@ fn drive(
     if let Some(server) = server {
         server.shutdown_after(coordinator.lease_time.min(Duration::from_secs(2)));
     }
+    let engine = map.read();
     let final_dump = run_dir.dump(engine.archive(), engine.evaluations())?;
     save(&run_dir, &engine, &VecDeque::new())?;
     let wall = started.elapsed().as_secs_f64();

@@ -4,8 +4,10 @@
 //! results concurrently. Because insertion waits for whole generations, in the order they were
 //! bred, the archive is a pure function of seed and config, whoever evaluated what.
 
+use gaitmap_common::cvt::Centroids;
 use gaitmap_common::dispatch::{ChunkId, Dispatcher, Lease, Submission};
 use gaitmap_common::engine::Results;
+use gaitmap_proto::PROTOCOL_VERSION;
 use std::collections::HashMap;
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -16,17 +18,34 @@ pub struct WorkerRecord {
     pub name: String,
     pub threads: u32,
     pub evaluated: u64,
+    /// False from the moment its Attach stream drops until it attaches again: a lease asked for
+    /// before the drop (a long poll of a process that died) must not take chunks.
+    pub attached: bool,
 }
 
 /// Why a worker cannot join.
 #[derive(Debug, PartialEq, Eq)]
 pub enum JoinRefusal {
-    Fingerprint { expected: String, got: String },
+    /// It speaks another version of the evaluation calls (0: a worker from before versioning).
+    Protocol {
+        expected: u32,
+        got: u32,
+    },
+    Fingerprint {
+        expected: String,
+        got: String,
+    },
 }
 
 impl std::fmt::Display for JoinRefusal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            JoinRefusal::Protocol { expected, got } => write!(
+                f,
+                "the worker speaks dispatch protocol {} and this master protocol {expected}: \
+                 run a worker from the master's gaitmap version",
+                (*got).max(1)
+            ),
             JoinRefusal::Fingerprint { expected, got } => write!(
                 f,
                 "the worker's simulator fingerprint ({got}) differs from the run's ({expected}): \
@@ -88,8 +107,20 @@ impl Coordinator {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    /// Registers a worker, checking its fingerprint.
-    pub fn join(&self, name: &str, threads: u32, fingerprint: &str) -> Result<u64, JoinRefusal> {
+    /// Registers a worker, checking its protocol version and fingerprint.
+    pub fn join(
+        &self,
+        name: &str,
+        threads: u32,
+        protocol: u32,
+        fingerprint: &str,
+    ) -> Result<u64, JoinRefusal> {
+        if protocol != PROTOCOL_VERSION {
+            return Err(JoinRefusal::Protocol {
+                expected: PROTOCOL_VERSION,
+                got: protocol,
+            });
+        }
         if fingerprint != self.fingerprint {
             return Err(JoinRefusal::Fingerprint {
                 expected: self.fingerprint.clone(),
@@ -104,6 +135,7 @@ impl Coordinator {
             WorkerRecord {
                 name: name.to_string(),
                 threads,
+                attached: true,
                 evaluated: 0,
             },
         );
@@ -116,11 +148,18 @@ impl Coordinator {
         self.lock().workers.contains_key(&worker)
     }
 
-    /// Up to `max` chunks for `worker`, and whether the run is over.
+    /// Up to `max` chunks for `worker`, never more than its fair share (see [`fair_share`]),
+    /// and whether the run is over.
     pub fn lease(&self, worker: u64, max: usize) -> (Vec<Lease>, bool) {
         let mut s = self.lock();
         let finished = s.finished;
-        (s.dispatcher.lease(worker, max, Instant::now()), finished)
+        if !s.workers.get(&worker).is_some_and(|w| w.attached) {
+            return (Vec::new(), finished);
+        }
+        let now = Instant::now();
+        let d = &s.dispatcher;
+        let share = fair_share(d.outstanding(), d.held_by(worker, now), s.workers.len());
+        (s.dispatcher.lease(worker, max.min(share), now), finished)
     }
 
     /// Waits (at most `timeout`) for something to change: new work or the end of the run.
@@ -129,20 +168,47 @@ impl Coordinator {
         let _ = self.changed.wait_timeout(s, timeout);
     }
 
-    /// Takes a chunk's results; a worker that keeps sending malformed ones is dropped.
-    pub fn submit(&self, worker: u64, chunk: ChunkId, results: Results) -> Submission {
+    /// Takes several chunks' results under one lock; a worker that keeps sending malformed ones
+    /// is dropped. Outcomes come in the order of `chunks`.
+    pub fn submit(
+        &self,
+        worker: u64,
+        chunks: impl IntoIterator<Item = (ChunkId, Results)>,
+    ) -> Vec<Submission> {
         let mut s = self.lock();
+        let mut wake = false;
+        let outcomes = chunks
+            .into_iter()
+            .map(|(chunk, results)| {
+                let outcome = self.submit_one(&mut s, worker, chunk, results);
+                wake |= matches!(
+                    outcome,
+                    Submission::Accepted {
+                        generation_complete: true
+                    } | Submission::Rejected(_)
+                );
+                outcome
+            })
+            .collect();
+        if wake {
+            self.changed.notify_all();
+        }
+        outcomes
+    }
+
+    fn submit_one(
+        &self,
+        s: &mut State,
+        worker: u64,
+        chunk: ChunkId,
+        results: Results,
+    ) -> Submission {
         let n = results.performance.len() as u64;
         let outcome = s.dispatcher.submit(worker, chunk, results);
         match &outcome {
-            Submission::Accepted {
-                generation_complete,
-            } => {
+            Submission::Accepted { .. } => {
                 if let Some(w) = s.workers.get_mut(&worker) {
                     w.evaluated += n;
-                }
-                if *generation_complete {
-                    self.changed.notify_all();
                 }
             }
             Submission::Rejected(why) => {
@@ -163,7 +229,6 @@ impl Coordinator {
                         "dropped a worker that keeps sending malformed results"
                     );
                 }
-                self.changed.notify_all();
             }
             Submission::Late | Submission::Unknown => {}
         }
@@ -179,7 +244,12 @@ impl Coordinator {
     /// `worker`'s connection closed: its unfinished chunks go back to the pool at once rather
     /// than when their leases expire. It stays registered, so it may reconnect and go on.
     pub fn disconnected(&self, worker: u64) -> usize {
-        let released = self.lock().dispatcher.release(worker);
+        let mut s = self.lock();
+        if let Some(w) = s.workers.get_mut(&worker) {
+            w.attached = false;
+        }
+        let released = s.dispatcher.release(worker);
+        drop(s);
         if released > 0 {
             tracing::info!(
                 worker,
@@ -189,6 +259,13 @@ impl Coordinator {
             self.changed.notify_all();
         }
         released
+    }
+
+    /// `worker`'s Attach stream is open (again): it may lease.
+    pub fn attached(&self, worker: u64) {
+        if let Some(w) = self.lock().workers.get_mut(&worker) {
+            w.attached = true;
+        }
     }
 
     /// `worker` leaves; its unfinished chunks go back to the pool.
@@ -252,14 +329,27 @@ impl Coordinator {
     }
 }
 
-/// A worker inside the master process: leases chunks through the coordinator like a remote one.
+/// The most chunks a worker holding `held` may lease when `outstanding` chunks are not yet back
+/// and `workers` are registered: what brings it up to an even split of the outstanding ones, at
+/// least one. A fast worker gets more by coming back sooner; when work is scarce (the end of a
+/// generation, a thousand workers) nobody hoards it.
+pub fn fair_share(outstanding: usize, held: usize, workers: usize) -> usize {
+    outstanding
+        .div_ceil(workers.max(1))
+        .saturating_sub(held)
+        .max(1)
+}
+
+/// A worker inside the master process: leases chunks through the coordinator like a remote one,
+/// and places its results in their niches itself.
 pub fn local_worker(
     coordinator: &Coordinator,
     evaluator: &(dyn gaitmap_common::engine::Evaluator + Send),
+    centroids: &Centroids,
     name: &str,
 ) {
     let id = coordinator
-        .join(name, 1, &coordinator.fingerprint)
+        .join(name, 1, PROTOCOL_VERSION, &coordinator.fingerprint)
         .expect("a local worker shares the master's build");
     loop {
         let (leases, finished) = coordinator.lease(id, 1);
@@ -271,9 +361,117 @@ pub fn local_worker(
             continue;
         }
         for lease in leases {
-            let results = evaluator.evaluate(&lease.genomes);
-            coordinator.submit(id, lease.chunk, results);
+            let mut results = evaluator.evaluate(&lease.genomes);
+            results.locate(centroids);
+            coordinator.submit(id, [(lease.chunk, results)]);
         }
     }
     coordinator.leave(id);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coordinator() -> Coordinator {
+        Coordinator::new(2, 1, 10, Duration::from_secs(30), "this build".into())
+    }
+
+    #[test]
+    fn workers_of_another_protocol_or_build_are_refused() {
+        let c = coordinator();
+        assert_eq!(
+            c.join("old", 1, 0, "this build"),
+            Err(JoinRefusal::Protocol {
+                expected: PROTOCOL_VERSION,
+                got: 0
+            })
+        );
+        assert!(JoinRefusal::Protocol {
+            expected: 2,
+            got: 0
+        }
+        .to_string()
+        .contains("protocol 1 and this master protocol 2"));
+        assert!(matches!(
+            c.join("other", 1, PROTOCOL_VERSION, "other build"),
+            Err(JoinRefusal::Fingerprint { .. })
+        ));
+        assert_eq!(c.join("good", 1, PROTOCOL_VERSION, "this build"), Ok(1));
+        assert_eq!(c.worker_count(), 1);
+    }
+
+    #[test]
+    fn fair_shares_split_what_is_outstanding() {
+        // Two workers and a generation of 239 chunks: 120 each, whoever asks first.
+        assert_eq!(fair_share(239, 0, 2), 120);
+        assert_eq!(fair_share(239, 120, 2), 1);
+        // A thousand workers and two generations in flight: one chunk each.
+        assert_eq!(fair_share(478, 0, 1000), 1);
+        // A worker alone takes everything; nobody is ever refused a first chunk.
+        assert_eq!(fair_share(239, 0, 1), 239);
+        assert_eq!(fair_share(0, 0, 3), 1);
+    }
+
+    #[test]
+    fn leases_follow_the_fair_share() {
+        let c = coordinator();
+        let (a, b) = (
+            c.join("a", 1, PROTOCOL_VERSION, "this build").unwrap(),
+            c.join("b", 1, PROTOCOL_VERSION, "this build").unwrap(),
+        );
+        c.dispatch(0, vec![0.5; 100 * 2]); // 10 chunks
+        assert_eq!(c.lease(a, 100).0.len(), 5);
+        assert_eq!(c.lease(a, 100).0.len(), 1, "a already holds its share");
+        assert_eq!(c.lease(b, 100).0.len(), 4, "the rest");
+    }
+
+    #[test]
+    fn a_worker_whose_connection_dropped_leases_nothing_until_it_attaches_again() {
+        let c = coordinator();
+        let a = c.join("a", 1, PROTOCOL_VERSION, "this build").unwrap();
+        c.dispatch(0, vec![0.5; 20 * 2]);
+        assert_eq!(c.lease(a, 1).0.len(), 1);
+        assert_eq!(c.disconnected(a), 1);
+        // The long poll of the dead process wakes up and asks again: nothing.
+        assert!(c.lease(a, 2).0.is_empty());
+        c.attached(a);
+        assert_eq!(c.lease(a, 2).0.len(), 2);
+    }
+
+    #[test]
+    fn one_call_submits_several_chunks_with_an_outcome_each() {
+        let c = coordinator();
+        let a = c.join("a", 1, PROTOCOL_VERSION, "this build").unwrap();
+        c.dispatch(0, vec![0.5; 20 * 2]);
+        let leases = c.lease(a, 2).0;
+        let good = |n: usize| Results {
+            performance: vec![1.0; n],
+            descriptors: vec![0.5; n],
+            niches: Vec::new(),
+        };
+        let outcomes = c.submit(
+            a,
+            [
+                (leases[0].chunk, good(10)),
+                (leases[1].chunk, good(9)),
+                (leases[1].chunk, good(10)),
+                (leases[0].chunk, good(10)),
+            ],
+        );
+        assert!(
+            matches!(outcomes[1], Submission::Rejected(_)),
+            "{outcomes:?}"
+        );
+        assert_eq!(
+            outcomes[2],
+            Submission::Accepted {
+                generation_complete: true
+            }
+        );
+        assert_eq!(outcomes[3], Submission::Late);
+        assert_eq!(c.rejected(), 1);
+        let results = c.next_complete(&|| false).unwrap();
+        assert_eq!(results.performance.len(), 20);
+    }
 }

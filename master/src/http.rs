@@ -3,20 +3,20 @@
 //! performance, workers, ETA). Read-only.
 
 use crate::coordinator::Coordinator;
-use crate::service::Published;
+use crate::live::LiveMap;
 use anyhow::{Context, Result};
 use http_body_util::Full;
 use hyper::body::Bytes;
 use hyper::{Request, Response, StatusCode};
 use std::convert::Infallible;
 use std::net::SocketAddr;
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// What the endpoints report from.
 #[derive(Clone)]
 pub struct Sources {
-    pub published: Arc<RwLock<Published>>,
+    pub map: Arc<LiveMap>,
     pub coordinator: Arc<Coordinator>,
     /// Evaluations already done when this session started (a resumed run).
     pub evaluations_at_start: u64,
@@ -27,22 +27,18 @@ pub struct Sources {
 impl Sources {
     /// The numbers both endpoints show.
     pub fn status(&self) -> serde_json::Value {
-        let p = self
-            .published
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone();
-        let stats = p.archive.stats();
+        let p = self.map.read();
+        let stats = p.archive().stats();
         let elapsed = self.started.elapsed().as_secs_f64();
-        let rate = (p.evaluations - self.evaluations_at_start) as f64 / elapsed.max(1e-9);
-        let remaining = self.total_evaluations.saturating_sub(p.evaluations) as f64;
+        let rate = (p.evaluations() - self.evaluations_at_start) as f64 / elapsed.max(1e-9);
+        let remaining = self.total_evaluations.saturating_sub(p.evaluations()) as f64;
         serde_json::json!({
-            "evaluations": p.evaluations,
+            "evaluations": p.evaluations(),
             "total_evaluations": self.total_evaluations,
-            "generation": p.generation,
+            "generation": p.generation(),
             "evaluations_per_second": rate,
             "eta_seconds": if rate > 0.0 { Some(remaining / rate) } else { None },
-            "niches": p.archive.niches(),
+            "niches": p.archive().niches(),
             "elites": stats.size,
             "max_performance": if stats.size > 0 { Some(stats.max) } else { None },
             "mean_performance": if stats.size > 0 { Some(stats.mean) } else { None },

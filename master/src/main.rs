@@ -7,6 +7,8 @@ mod checkpoint;
 mod config;
 mod coordinator;
 mod http;
+mod limits;
+mod live;
 mod run_dir;
 mod serve;
 mod server;

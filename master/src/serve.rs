@@ -1,11 +1,12 @@
 //! `gaitmap-master serve MAP`: serves a finished map through the archive service, so adaptation
 //! clients can read it remotely (a binary archive, or a reference text map with its centroids).
 
+use crate::live::LiveMap;
 use crate::server;
-use crate::service::Published;
 use anyhow::{bail, Context, Result};
 use gaitmap_common::archive::{Archive, TextMap};
 use gaitmap_common::cvt::Centroids;
+use gaitmap_common::engine::MapElites;
 use std::net::SocketAddr;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -37,13 +38,8 @@ pub fn serve(
     stop: &AtomicBool,
 ) -> Result<()> {
     let elites = archive.len();
-    let published = Arc::new(std::sync::RwLock::new(Published {
-        archive: Arc::new(archive),
-        evaluations: 0,
-        generation: 0,
-        finished: true,
-    }));
-    let _server = server::spawn(addr, None, access, published, String::new())?;
+    let map = Arc::new(LiveMap::new(MapElites::finished(archive), true));
+    let _server = server::spawn(addr, None, access, map, String::new())?;
     println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(Duration::from_millis(100));

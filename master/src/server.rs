@@ -1,7 +1,8 @@
 //! Runs the gRPC services on a tokio runtime of their own, beside the synchronous run loop.
 
 use crate::coordinator::Coordinator;
-use crate::service::{ArchiveService, EvaluationService, Published};
+use crate::live::LiveMap;
+use crate::service::{ArchiveService, EvaluationService};
 use anyhow::{Context, Result};
 use gaitmap_common::tasks::Task;
 use gaitmap_common::token::Token;
@@ -26,6 +27,7 @@ pub struct Evaluation {
     pub coordinator: Arc<Coordinator>,
     pub task: Task,
     pub duration: f64,
+    pub centroids: Arc<gaitmap_common::cvt::Centroids>,
 }
 
 /// A TLS identity read from PEM files.
@@ -61,9 +63,10 @@ pub fn spawn(
     addr: SocketAddr,
     evaluation: Option<Evaluation>,
     access: Access,
-    published: Arc<std::sync::RwLock<Published>>,
+    map: Arc<LiveMap>,
     config: String,
 ) -> Result<Server> {
+    crate::limits::raise_open_file_limit();
     let token = access.token;
     let mut builder = tonic::transport::Server::builder();
     if let Some(tls) = access.tls {
@@ -86,12 +89,13 @@ pub fn spawn(
             coordinator: e.coordinator,
             task: e.task,
             duration: e.duration,
+            centroids: e.centroids,
         })
         .max_decoding_message_size(MAX_MESSAGE_BYTES);
         tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()))
     });
     let archive = tonic::service::interceptor::InterceptedService::new(
-        ArchiveServer::new(ArchiveService { published, config }),
+        ArchiveServer::new(ArchiveService { map, config }),
         RequireToken(token),
     );
     let thread = std::thread::spawn(move || {

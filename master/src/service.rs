@@ -2,6 +2,8 @@
 //! leases alive through it. Every message is validated; the coordinator does the bookkeeping.
 
 use crate::coordinator::Coordinator;
+use crate::live::LiveMap;
+use gaitmap_common::cvt::Centroids;
 use gaitmap_common::dispatch::{ChunkId, Submission};
 use gaitmap_common::engine::Results;
 use gaitmap_common::tasks::Task;
@@ -15,14 +17,16 @@ pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
 /// How often an attached worker's stream checks whether the run is over (and ends).
 const ATTACH_POLL: std::time::Duration = std::time::Duration::from_millis(250);
 
-/// Most chunks one lease request may ask for.
-pub const MAX_CHUNKS_PER_LEASE: u32 = 64;
+/// Most chunks one lease request may ask for, and one submission may carry.
+pub const MAX_CHUNKS_PER_CALL: u32 = 1024;
 
 /// The evaluation service over a coordinator.
 pub struct EvaluationService {
     pub coordinator: Arc<Coordinator>,
     pub task: Task,
     pub duration: f64,
+    /// The run's CVT: submitted results are placed in their niches as they arrive.
+    pub centroids: Arc<Centroids>,
 }
 
 impl EvaluationService {
@@ -46,7 +50,7 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
         let r = request.into_inner();
         let id = self
             .coordinator
-            .join(&r.name, r.threads, &r.fingerprint)
+            .join(&r.name, r.threads, r.protocol, &r.fingerprint)
             .map_err(|refusal| Status::failed_precondition(refusal.to_string()))?;
         Ok(Response::new(pb::JoinReply {
             worker_id: id,
@@ -64,9 +68,9 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
     ) -> Result<Response<pb::LeaseReply>, Status> {
         let r = request.into_inner();
         self.known(r.worker_id)?;
-        if r.max_chunks == 0 || r.max_chunks > MAX_CHUNKS_PER_LEASE {
+        if r.max_chunks == 0 || r.max_chunks > MAX_CHUNKS_PER_CALL {
             return Err(Status::invalid_argument(format!(
-                "max_chunks must be 1 to {MAX_CHUNKS_PER_LEASE}"
+                "max_chunks must be 1 to {MAX_CHUNKS_PER_CALL}"
             )));
         }
         // Long poll: with nothing to hand out, wait (off the async threads) until the next
@@ -105,25 +109,54 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
     ) -> Result<Response<pb::SubmitReply>, Status> {
         let r = request.into_inner();
         self.known(r.worker_id)?;
-        let chunk = ChunkId {
-            generation: r.generation,
-            index: r.index,
-        };
-        let results = Results {
-            performance: r.performance,
-            descriptors: r.descriptors,
-        };
-        use pb::submit_reply::Outcome;
-        let (outcome, reason) = match self.coordinator.submit(r.worker_id, chunk, results) {
-            Submission::Accepted { .. } => (Outcome::Accepted, String::new()),
-            Submission::Late => (Outcome::Late, "the chunk was already done".to_string()),
-            Submission::Unknown => (Outcome::Unknown, "no such chunk was issued".to_string()),
-            Submission::Rejected(why) => (Outcome::Rejected, why),
-        };
-        Ok(Response::new(pb::SubmitReply {
-            outcome: outcome as i32,
-            reason,
-        }))
+        if r.chunks.is_empty() || r.chunks.len() > MAX_CHUNKS_PER_CALL as usize {
+            return Err(Status::invalid_argument(format!(
+                "a submission carries 1 to {MAX_CHUNKS_PER_CALL} chunks, this one {}",
+                r.chunks.len()
+            )));
+        }
+        let centroids = self.centroids.clone();
+        let coordinator = self.coordinator.clone();
+        let worker = r.worker_id;
+        // Finding the niches is the costly part of taking results: it runs here, on a blocking
+        // thread per call, instead of in the master's run loop.
+        let submissions = tokio::task::spawn_blocking(move || {
+            let chunks = r.chunks.into_iter().map(|c| {
+                let id = ChunkId {
+                    generation: c.generation,
+                    index: c.index,
+                };
+                let mut results = Results {
+                    performance: c.performance,
+                    descriptors: c.descriptors,
+                    niches: Vec::new(),
+                };
+                results.locate(&centroids);
+                (id, results)
+            });
+            coordinator.submit(worker, chunks.collect::<Vec<_>>())
+        })
+        .await
+        .map_err(|e| Status::internal(format!("taking the results failed: {e}")))?;
+        use pb::chunk_outcome::Outcome;
+        let outcomes = submissions
+            .into_iter()
+            .map(|submission| {
+                let (outcome, reason) = match submission {
+                    Submission::Accepted { .. } => (Outcome::Accepted, String::new()),
+                    Submission::Late => (Outcome::Late, "the chunk was already done".to_string()),
+                    Submission::Unknown => {
+                        (Outcome::Unknown, "no such chunk was issued".to_string())
+                    }
+                    Submission::Rejected(why) => (Outcome::Rejected, why),
+                };
+                pb::ChunkOutcome {
+                    outcome: outcome as i32,
+                    reason,
+                }
+            })
+            .collect();
+        Ok(Response::new(pb::SubmitReply { outcomes }))
     }
 
     async fn heartbeat(
@@ -144,6 +177,7 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
     ) -> Result<Response<Self::AttachStream>, Status> {
         let worker = request.into_inner().worker_id;
         self.known(worker)?;
+        self.coordinator.attached(worker);
         let (events, stream) = tokio::sync::mpsc::channel(1);
         let coordinator = self.coordinator.clone();
         // The stream's receiver is dropped when the connection goes: `closed` then fires.
@@ -179,29 +213,11 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
     }
 }
 
-/// What the archive service shows: the map after the latest generation.
-#[derive(Clone)]
-pub struct Published {
-    pub archive: Arc<gaitmap_common::archive::Archive>,
-    pub evaluations: u64,
-    pub generation: u64,
-    pub finished: bool,
-}
-
 /// The archive service: read-only access to the map, also while it is being built.
 pub struct ArchiveService {
-    pub published: Arc<std::sync::RwLock<Published>>,
+    pub map: Arc<LiveMap>,
     /// The run's config.toml.
     pub config: String,
-}
-
-impl ArchiveService {
-    fn current(&self) -> Published {
-        self.published
-            .read()
-            .unwrap_or_else(|p| p.into_inner())
-            .clone()
-    }
 }
 
 fn elite_message(archive: &gaitmap_common::archive::Archive, niche: usize) -> Option<pb::Elite> {
@@ -218,15 +234,15 @@ fn elite_message(archive: &gaitmap_common::archive::Archive, niche: usize) -> Op
 #[tonic::async_trait]
 impl pb::archive_server::Archive for ArchiveService {
     async fn info(&self, _: Request<pb::InfoRequest>) -> Result<Response<pb::InfoReply>, Status> {
-        let p = self.current();
-        let stats = p.archive.stats();
+        let p = self.map.read();
+        let stats = p.archive().stats();
         Ok(Response::new(pb::InfoReply {
-            niches: p.archive.niches() as u32,
-            descriptor_dim: p.archive.centroids().dim as u32,
-            genome_len: p.archive.genome_len() as u32,
-            evaluations: p.evaluations,
-            generation: p.generation,
-            elites: p.archive.len() as u32,
+            niches: p.archive().niches() as u32,
+            descriptor_dim: p.archive().centroids().dim as u32,
+            genome_len: p.archive().genome_len() as u32,
+            evaluations: p.evaluations(),
+            generation: p.generation(),
+            elites: p.archive().len() as u32,
             max_performance: if stats.size > 0 { stats.max } else { 0.0 },
             finished: p.finished,
             config: self.config.clone(),
@@ -239,12 +255,12 @@ impl pb::archive_server::Archive for ArchiveService {
         &self,
         _: Request<pb::ElitesRequest>,
     ) -> Result<Response<Self::ElitesStream>, Status> {
-        let p = self.current();
+        let p = self.map.read();
         let elites: Vec<Result<pb::Elite, Status>> = p
-            .archive
+            .archive()
             .filled()
             .iter()
-            .filter_map(|&n| elite_message(&p.archive, n as usize))
+            .filter_map(|&n| elite_message(p.archive(), n as usize))
             .map(Ok)
             .collect();
         Ok(Response::new(tokio_stream::iter(elites)))
@@ -255,14 +271,14 @@ impl pb::archive_server::Archive for ArchiveService {
         request: Request<pb::GetEliteRequest>,
     ) -> Result<Response<pb::Elite>, Status> {
         let niche = request.into_inner().niche as usize;
-        let p = self.current();
-        if niche >= p.archive.niches() {
+        let p = self.map.read();
+        if niche >= p.archive().niches() {
             return Err(Status::invalid_argument(format!(
                 "niche {niche} does not exist: the map has {} niches",
-                p.archive.niches()
+                p.archive().niches()
             )));
         }
-        elite_message(&p.archive, niche)
+        elite_message(p.archive(), niche)
             .map(Response::new)
             .ok_or_else(|| Status::not_found(format!("niche {niche} is empty")))
     }

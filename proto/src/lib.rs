@@ -8,6 +8,11 @@ mod generated {
 }
 pub use generated::*;
 
+/// The version of the evaluation calls this build speaks (`JoinRequest.protocol`). Raise it with
+/// any change an older worker or master would misread; 0 on the wire means version 1, which
+/// predates the field.
+pub const PROTOCOL_VERSION: u32 = 2;
+
 use tonic::metadata::{Ascii, MetadataValue};
 use tonic::transport::{Certificate, ClientTlsConfig, Endpoint};
 

@@ -33,6 +33,7 @@ async fn worker(url: String, ms_per_genome: u64, fingerprint: String) -> Work {
             name: format!("bench-{ms_per_genome}ms"),
             threads: 1,
             fingerprint,
+            protocol: pb::PROTOCOL_VERSION,
         })
         .await
         .expect("joined")
@@ -66,10 +67,12 @@ async fn worker(url: String, ms_per_genome: u64, fingerprint: String) -> Work {
             client
                 .submit(pb::SubmitRequest {
                     worker_id: join.worker_id,
-                    generation: chunk.generation,
-                    index: chunk.index,
-                    performance: results.performance,
-                    descriptors: results.descriptors,
+                    chunks: vec![pb::ChunkResults {
+                        generation: chunk.generation,
+                        index: chunk.index,
+                        performance: results.performance,
+                        descriptors: results.descriptors,
+                    }],
                 })
                 .await
                 .expect("submit");

@@ -204,6 +204,7 @@ fn bad_clients_are_refused_and_the_run_goes_on() {
                 name: "stranger".into(),
                 threads: 1,
                 fingerprint: "gaitmap-common 0.0.0; other".into(),
+                protocol: pb::PROTOCOL_VERSION,
             })
             .await
             .unwrap_err();
@@ -212,6 +213,26 @@ fn bad_clients_are_refused_and_the_run_goes_on() {
             refused.message().contains("fingerprint"),
             "{}",
             refused.message()
+        );
+        // So is a worker of protocol 1 (it sends no protocol field), before it can misread
+        // anything, even with the right fingerprint.
+        let old = client
+            .join(pb::JoinRequest {
+                name: "old".into(),
+                threads: 1,
+                fingerprint: fingerprint(),
+                protocol: 0,
+            })
+            .await
+            .unwrap_err();
+        assert_eq!(old.code(), tonic::Code::FailedPrecondition);
+        assert!(
+            old.message().contains(&format!(
+                "protocol 1 and this master protocol {}",
+                pb::PROTOCOL_VERSION
+            )),
+            "{}",
+            old.message()
         );
         // Unknown workers cannot lease.
         let unknown = client
@@ -229,6 +250,7 @@ fn bad_clients_are_refused_and_the_run_goes_on() {
                 name: "rogue".into(),
                 threads: 1,
                 fingerprint: fingerprint(),
+                protocol: pb::PROTOCOL_VERSION,
             })
             .await
             .unwrap()
@@ -252,43 +274,54 @@ fn bad_clients_are_refused_and_the_run_goes_on() {
         let dim = join.descriptor_dim as usize;
         let mut nan = vec![0.5; n];
         nan[0] = f64::NAN;
-        let attempts = [
-            (nan, vec![0.5; n * dim]),
-            (vec![0.5; n], vec![2.0; n * dim]),
-            (vec![0.5; n - 1], vec![0.5; (n - 1) * dim]),
-        ];
-        for (performance, descriptors) in attempts {
-            let reply = client
-                .submit(pb::SubmitRequest {
-                    worker_id: id,
-                    generation: chunk.generation,
-                    index: chunk.index,
-                    performance,
-                    descriptors,
-                })
-                .await
-                .unwrap()
-                .into_inner();
-            assert_eq!(
-                reply.outcome,
-                pb::submit_reply::Outcome::Rejected as i32,
-                "{}",
-                reply.reason
-            );
-        }
-        // Results for a chunk that was never issued are not counted.
+        let results = |generation, performance, descriptors| pb::ChunkResults {
+            generation,
+            index: chunk.index,
+            performance,
+            descriptors,
+        };
+        // Three malformed results and one for a chunk never issued, in one call: each gets its
+        // own outcome, in order.
         let reply = client
             .submit(pb::SubmitRequest {
                 worker_id: id,
-                generation: 99,
-                index: 0,
-                performance: vec![0.0; n],
-                descriptors: vec![0.5; n * dim],
+                chunks: vec![
+                    results(chunk.generation, nan, vec![0.5; n * dim]),
+                    results(chunk.generation, vec![0.5; n], vec![2.0; n * dim]),
+                    results(chunk.generation, vec![0.5; n - 1], vec![0.5; (n - 1) * dim]),
+                    results(99, vec![0.0; n], vec![0.5; n * dim]),
+                ],
             })
             .await
             .unwrap()
             .into_inner();
-        assert_eq!(reply.outcome, pb::submit_reply::Outcome::Unknown as i32);
+        use pb::chunk_outcome::Outcome;
+        let outcomes: Vec<i32> = reply.outcomes.iter().map(|o| o.outcome).collect();
+        assert_eq!(
+            outcomes,
+            [
+                Outcome::Rejected as i32,
+                Outcome::Rejected as i32,
+                Outcome::Rejected as i32,
+                Outcome::Unknown as i32
+            ],
+            "{:?}",
+            reply.outcomes
+        );
+        assert!(
+            reply.outcomes[0].reason.contains("non-finite performance"),
+            "{:?}",
+            reply.outcomes[0]
+        );
+        // An empty submission is a malformed call.
+        let empty = client
+            .submit(pb::SubmitRequest {
+                worker_id: id,
+                chunks: vec![],
+            })
+            .await
+            .unwrap_err();
+        assert_eq!(empty.code(), tonic::Code::InvalidArgument);
     });
     // An honest worker finishes the run; the garbage changed nothing.
     let _honest = worker(&dir, port, "honest");
@@ -487,21 +520,9 @@ fn the_archive_can_be_read_while_the_map_is_built() {
 
 /// A plain HTTP GET over loopback, returning the response body.
 fn http_get(port: u16, path: &str) -> String {
-    use std::io::{Read, Write};
-    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
-    write!(
-        stream,
-        "GET {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n"
-    )
-    .unwrap();
-    let mut response = String::new();
-    stream.read_to_string(&mut response).unwrap();
-    assert!(response.starts_with("HTTP/1.1 200"), "{response}");
-    response
-        .split("\r\n\r\n")
-        .nth(1)
-        .unwrap_or_default()
-        .to_string()
+    let (code, body) = gaitmap_e2e::http_get(port, path).expect("an HTTP answer");
+    assert_eq!(code, 200, "{body}");
+    body
 }
 
 #[test]

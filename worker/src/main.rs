@@ -11,9 +11,10 @@ use gaitmap_common::sim::{SimSettings, Simulator};
 use gaitmap_common::tasks::Task;
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use tokio::sync::{mpsc, Mutex};
+use tokio::sync::{mpsc, Notify};
 use tonic::transport::Channel;
 
 #[derive(Parser)]
@@ -121,6 +122,7 @@ async fn run(cli: Cli) -> Result<()> {
             name: name.clone(),
             threads: threads as u32,
             fingerprint,
+            protocol: pb::PROTOCOL_VERSION,
         })
         .await
         .map_err(|s| anyhow::anyhow!("the master refused this worker: {}", s.message()))?
@@ -130,37 +132,17 @@ async fn run(cli: Cli) -> Result<()> {
     let worker_id = join.worker_id;
     tracing::info!(worker_id, task = task.name(), threads, "joined the master");
 
-    let (to_evaluate, chunks) = mpsc::channel::<pb::Chunk>(threads * 2);
-    let chunks = Arc::new(Mutex::new(chunks));
     let (done_tx, mut done_rx) = mpsc::channel::<()>(1);
-
-    // Evaluators: each takes a chunk, evaluates it on a blocking thread, submits it.
-    let mut evaluators = Vec::new();
-    for _ in 0..threads {
-        let (chunks, client, evaluator) = (chunks.clone(), client.clone(), evaluator.clone());
-        evaluators.push(tokio::spawn(async move {
-            loop {
-                let Some(chunk) = chunks.lock().await.recv().await else { break };
-                let e = evaluator.clone();
-                let genomes = chunk.genomes.clone();
-                let results = tokio::task::spawn_blocking(move || e.evaluate(&genomes)).await?;
-                let reply = client
-                    .clone()
-                    .submit(pb::SubmitRequest {
-                        worker_id,
-                        generation: chunk.generation,
-                        index: chunk.index,
-                        performance: results.performance,
-                        descriptors: results.descriptors,
-                    })
-                    .await;
-                if let Err(status) = reply {
-                    tracing::warn!(error = %status.message(), "a submission failed; the chunk's lease will expire and it will be re-sent");
-                }
-            }
-            anyhow::Ok(())
-        }));
-    }
+    let in_hand = Arc::new(InHand::default());
+    let (to_evaluate, chunks) = std::sync::mpsc::channel::<pb::Chunk>();
+    let (finished_chunks, results) = mpsc::unbounded_channel::<pb::ChunkResults>();
+    let evaluators = spawn_evaluators(threads, evaluator, chunks, finished_chunks);
+    let submitter = tokio::spawn(submit_results(
+        client.clone(),
+        worker_id,
+        results,
+        in_hand.clone(),
+    ));
 
     // An open Attach stream tells the master at once if this process dies; re-opened after a
     // broken connection, it ends for good when the run is over.
@@ -201,90 +183,235 @@ async fn run(cli: Cli) -> Result<()> {
         })
     };
 
-    // The fetcher keeps the channel full: a few chunks in hand so no thread waits.
-    let fetcher = {
-        let client = client.clone();
-        tokio::spawn(async move {
-            let mut failing_since: Option<tokio::time::Instant> = None;
-            loop {
-                // Wait for room in the buffer, then ask for as many chunks as fit.
-                let Ok(permit) = to_evaluate.reserve().await else {
-                    return anyhow::Ok(());
-                };
-                let free = to_evaluate.capacity() + 1;
-                drop(permit);
-                let reply = client
-                    .clone()
-                    .lease(pb::LeaseRequest {
-                        worker_id,
-                        max_chunks: free.min(64) as u32,
-                    })
-                    .await;
-                match reply {
-                    Ok(reply) => {
-                        failing_since = None;
-                        let reply = reply.into_inner();
-                        if reply.finished {
-                            break;
-                        }
-                        if reply.chunks.is_empty() {
-                            tokio::time::sleep(Duration::from_secs_f64(
-                                reply.retry_after_s.clamp(0.01, 5.0),
-                            ))
-                            .await;
-                        }
-                        for chunk in reply.chunks {
-                            if to_evaluate.send(chunk).await.is_err() {
-                                return anyhow::Ok(());
-                            }
-                        }
-                    }
-                    Err(status) if status.code() == tonic::Code::NotFound => {
-                        anyhow::bail!(
-                            "the master no longer knows this worker: {}",
-                            status.message()
-                        )
-                    }
-                    Err(status) => {
-                        let since = *failing_since.get_or_insert_with(tokio::time::Instant::now);
-                        if since.elapsed() > give_up {
-                            anyhow::bail!(
-                                "lost the master for {} s: {}",
-                                give_up.as_secs(),
-                                status.message()
-                            );
-                        }
-                        tracing::warn!(error = %status.message(), "lease failed; retrying");
-                        tokio::time::sleep(Duration::from_millis(500)).await;
-                    }
-                }
-            }
-            let _ = done_tx.send(()).await;
-            anyhow::Ok(())
-        })
-    };
+    let fetcher = tokio::spawn(fetch_chunks(
+        client.clone(),
+        worker_id,
+        threads,
+        to_evaluate,
+        in_hand.clone(),
+        give_up,
+        done_tx,
+    ));
 
     tokio::select! {
         _ = shutdown_signal() => {
             tracing::info!("stopping: handing unfinished chunks back");
             fetcher.abort();
-            for e in &evaluators {
-                e.abort();
-            }
+            submitter.abort();
             let released = client.clone().leave(pb::LeaveRequest { worker_id }).await.map(|r| r.into_inner().released_chunks);
             tracing::info!(released = ?released.ok(), "left the master");
         }
         _ = done_rx.recv() => {
-            // The run is over: finish what is in hand, then leave.
-            for e in evaluators {
-                let _ = tokio::time::timeout(Duration::from_secs(1), e).await;
-            }
+            // The run is over: the evaluators finish what is in hand (the chunk channel is
+            // closed), the last results go out, then the worker leaves.
+            let _ = tokio::time::timeout(Duration::from_secs(1), async {
+                let _ = tokio::task::spawn_blocking(move || evaluators.into_iter().for_each(|e| { let _ = e.join(); })).await;
+                let _ = submitter.await;
+            })
+            .await;
             let _ = client.clone().leave(pb::LeaveRequest { worker_id }).await;
             tracing::info!("the run is finished");
         }
     }
     heartbeat.abort();
     attach.abort();
+    Ok(())
+}
+
+/// Chunks leased but not yet submitted, and the worker's recent pace, so that the fetcher asks
+/// for as many chunks as keep every thread busy until the next lease comes back.
+#[derive(Default)]
+struct InHand {
+    chunks: AtomicUsize,
+    /// Chunks submitted so far.
+    submitted: AtomicU64,
+    /// Signalled whenever results go out (room for more chunks).
+    room: Notify,
+}
+
+/// Seconds of work a worker keeps in hand: enough to hide a lease's round trip many times over.
+const SECONDS_IN_HAND: f64 = 0.5;
+
+/// The most chunks a worker holds at once (the master's limit per lease).
+const MAX_IN_HAND: usize = 1024;
+
+/// Chunks per second over the last few tenths of a second (an exponential moving average), so
+/// a worker that waited for the first generation, or whose chunks got cheaper, adapts at once.
+struct Pace {
+    since: tokio::time::Instant,
+    submitted: u64,
+    per_second: f64,
+}
+
+impl Pace {
+    fn new(submitted: u64) -> Pace {
+        Pace {
+            since: tokio::time::Instant::now(),
+            submitted,
+            per_second: 0.0,
+        }
+    }
+
+    /// Folds in the count of chunks submitted so far; returns the pace.
+    fn update(&mut self, submitted: u64) -> f64 {
+        let elapsed = self.since.elapsed().as_secs_f64();
+        if elapsed >= 0.05 {
+            let recent = (submitted - self.submitted) as f64 / elapsed;
+            // The pace is a high-water mark that decays: idle moments between generations do
+            // not shrink the next lease.
+            self.per_second = recent.max(self.per_second * 0.9);
+            self.since = tokio::time::Instant::now();
+            self.submitted = submitted;
+        }
+        self.per_second
+    }
+}
+
+/// Evaluation threads: each takes the next chunk, evaluates it and passes the results on.
+fn spawn_evaluators(
+    threads: usize,
+    evaluator: Arc<dyn Evaluator + Send>,
+    chunks: std::sync::mpsc::Receiver<pb::Chunk>,
+    results: mpsc::UnboundedSender<pb::ChunkResults>,
+) -> Vec<std::thread::JoinHandle<()>> {
+    let chunks = Arc::new(std::sync::Mutex::new(chunks));
+    (0..threads)
+        .map(|i| {
+            let (chunks, results, evaluator) = (chunks.clone(), results.clone(), evaluator.clone());
+            std::thread::Builder::new()
+                .name(format!("evaluator-{i}"))
+                .spawn(move || loop {
+                    let next = chunks.lock().unwrap_or_else(|p| p.into_inner()).recv();
+                    let Ok(chunk) = next else { return };
+                    let r = evaluator.evaluate(&chunk.genomes);
+                    let out = pb::ChunkResults {
+                        generation: chunk.generation,
+                        index: chunk.index,
+                        performance: r.performance,
+                        descriptors: r.descriptors,
+                    };
+                    if results.send(out).is_err() {
+                        return;
+                    }
+                })
+                .expect("the system can start a thread")
+        })
+        .collect()
+}
+
+/// Sends results back, as many chunks per call as have finished while the last call was out.
+async fn submit_results(
+    mut client: Client,
+    worker_id: u64,
+    mut results: mpsc::UnboundedReceiver<pb::ChunkResults>,
+    in_hand: Arc<InHand>,
+) {
+    while let Some(first) = results.recv().await {
+        let mut chunks = vec![first];
+        while chunks.len() < MAX_IN_HAND {
+            match results.try_recv() {
+                Ok(more) => chunks.push(more),
+                Err(_) => break,
+            }
+        }
+        let n = chunks.len();
+        match client.submit(pb::SubmitRequest { worker_id, chunks }).await {
+            Ok(reply) => {
+                for outcome in reply.into_inner().outcomes {
+                    if outcome.outcome == pb::chunk_outcome::Outcome::Rejected as i32 {
+                        tracing::warn!(reason = outcome.reason, "the master rejected a result");
+                    }
+                }
+            }
+            Err(status) => tracing::warn!(
+                error = %status.message(),
+                chunks = n,
+                "a submission failed; the chunks' leases will expire and they will be re-sent"
+            ),
+        }
+        in_hand.chunks.fetch_sub(n, Ordering::SeqCst);
+        in_hand.submitted.fetch_add(n as u64, Ordering::SeqCst);
+        in_hand.room.notify_one();
+    }
+}
+
+/// Leases chunks whenever fewer are in hand than the worker's pace calls for, until the run is
+/// over (then signals `done`).
+async fn fetch_chunks(
+    mut client: Client,
+    worker_id: u64,
+    threads: usize,
+    to_evaluate: std::sync::mpsc::Sender<pb::Chunk>,
+    in_hand: Arc<InHand>,
+    give_up: Duration,
+    done: mpsc::Sender<()>,
+) -> Result<()> {
+    let mut pace = Pace::new(in_hand.submitted.load(Ordering::SeqCst));
+    let mut failing_since: Option<tokio::time::Instant> = None;
+    loop {
+        // How many chunks cover SECONDS_IN_HAND at the recent pace.
+        let per_second = pace.update(in_hand.submitted.load(Ordering::SeqCst));
+        let wanted = ((per_second * SECONDS_IN_HAND) as usize).clamp(2 * threads, MAX_IN_HAND);
+        let held = in_hand.chunks.load(Ordering::SeqCst);
+        tracing::debug!(held, wanted, "chunks in hand");
+        if held >= wanted {
+            let _ = tokio::time::timeout(Duration::from_millis(100), in_hand.room.notified()).await;
+            continue;
+        }
+        let reply = client
+            .lease(pb::LeaseRequest {
+                worker_id,
+                max_chunks: (wanted - held) as u32,
+            })
+            .await;
+        match reply {
+            Ok(reply) => {
+                failing_since = None;
+                let reply = reply.into_inner();
+                tracing::debug!(
+                    leased = reply.chunks.len(),
+                    finished = reply.finished,
+                    "lease"
+                );
+                if reply.finished {
+                    break;
+                }
+                if reply.chunks.is_empty() {
+                    tokio::time::sleep(Duration::from_secs_f64(
+                        reply.retry_after_s.clamp(0.01, 5.0),
+                    ))
+                    .await;
+                }
+                in_hand
+                    .chunks
+                    .fetch_add(reply.chunks.len(), Ordering::SeqCst);
+                for chunk in reply.chunks {
+                    if to_evaluate.send(chunk).is_err() {
+                        return Ok(());
+                    }
+                }
+            }
+            Err(status) if status.code() == tonic::Code::NotFound => {
+                anyhow::bail!(
+                    "the master no longer knows this worker: {}",
+                    status.message()
+                )
+            }
+            Err(status) => {
+                let since = *failing_since.get_or_insert_with(tokio::time::Instant::now);
+                if since.elapsed() > give_up {
+                    anyhow::bail!(
+                        "lost the master for {} s: {}",
+                        give_up.as_secs(),
+                        status.message()
+                    );
+                }
+                tracing::warn!(error = %status.message(), "lease failed; retrying");
+                tokio::time::sleep(Duration::from_millis(500)).await;
+            }
+        }
+    }
+    let _ = done.send(()).await;
     Ok(())
 }
 
