@@ -1,75 +1,102 @@
 //! Dispatch benchmark: how many evaluations per second a master hands out and inserts when the
-//! evaluation itself is instant (Rastrigin), with worker processes on loopback, and the master's
-//! peak memory. Prints figures only.
+//! evaluation itself is instant (Rastrigin), with worker processes on loopback, at the paper's
+//! 40,000 niches and batches of 2,390, in both schedules; and the master's peak memory. The rate
+//! is the steady one, between 10 % and 90 % of the budget (read from `/status`), so start-up and
+//! the final archive dump do not count. Prints figures only.
 //!
 //! Run: `cargo bench -p gaitmap-e2e --bench dispatch` (after `cargo build --release --workspace`,
 //! which builds gaitmap-master and gaitmap-worker).
 
-use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
+use gaitmap_e2e::{binary, free_port, http_get, process_figures, scratch, wait_for_port, Process};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// The goal this benchmark measures against.
+const GOAL: f64 = 200_000.0;
+
+fn evaluations(http: u16) -> Option<u64> {
+    let (_, body) = http_get(http, "/status")?;
+    serde_json::from_str::<serde_json::Value>(&body).ok()?["evaluations"].as_u64()
+}
+
 fn main() {
-    let budget = 400_000u64;
-    for (niches, workers) in [(40_000usize, 2usize), (40_000, 4)] {
-        let dir = scratch(&format!("dispatch-{workers}"));
-        let port = free_port();
-        let listen = format!("127.0.0.1:{port}");
-        let out = dir.join("run");
-        let cache = PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into()))
-            .join(".cache/gaitmap");
-        let args = [
-            "run",
-            "--task",
-            "rastrigin",
-            "--niches",
-            &niches.to_string(),
-            "--budget",
-            &budget.to_string(),
-            "--batch-size",
-            "2390",
-            "--dump-period",
-            "1000000000",
-            "--out",
-            out.to_str().unwrap(),
-            "--cvt-cache",
-            cache.to_str().unwrap(),
-            "--listen",
-            &listen,
-        ];
-        let mut master = Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
-        wait_for_port(port, Duration::from_secs(900));
-        let url = format!("http://127.0.0.1:{port}");
-        let start = Instant::now();
-        let _workers: Vec<Process> = (0..workers)
-            .map(|i| {
-                Process::start(
-                    &binary("gaitmap-worker"),
-                    &["--master", &url, "--threads", "1"],
-                    &dir.join(format!("w{i}.log")),
-                )
-            })
-            .collect();
-        let mut peak_kb = 0u64;
-        while master.child.try_wait().unwrap().is_none() {
-            let status = std::fs::read_to_string(format!("/proc/{}/status", master.child.id()))
-                .unwrap_or_default();
-            if let Some(kb) = status
-                .lines()
-                .find(|l| l.starts_with("VmRSS:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
-            {
-                peak_kb = peak_kb.max(kb);
+    let budget = 2_000_000u64;
+    let niches = 40_000usize;
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("dispatch benchmark on {cpus} cores; the goal is {GOAL:.0} evaluations/s");
+    for scheduling in ["generational", "pipelined"] {
+        for workers in [2usize, 4] {
+            let dir = scratch(&format!("dispatch-{scheduling}-{workers}"));
+            let (port, http) = (free_port(), free_port());
+            let (listen, http_listen) = (format!("127.0.0.1:{port}"), format!("127.0.0.1:{http}"));
+            let out = dir.join("run");
+            let cache = PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into()))
+                .join(".cache/gaitmap");
+            let (niches_s, budget_s) = (niches.to_string(), budget.to_string());
+            let args = [
+                "run",
+                "--task",
+                "rastrigin",
+                "--niches",
+                &niches_s,
+                "--budget",
+                &budget_s,
+                "--batch-size",
+                "2390",
+                "--scheduling",
+                scheduling,
+                "--dump-period",
+                "1000000000",
+                "--out",
+                out.to_str().unwrap(),
+                "--cvt-cache",
+                cache.to_str().unwrap(),
+                "--listen",
+                &listen,
+                "--http",
+                &http_listen,
+            ];
+            let mut master =
+                Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
+            wait_for_port(port, Duration::from_secs(900));
+            let url = format!("http://127.0.0.1:{port}");
+            let _workers: Vec<Process> = (0..workers)
+                .map(|i| {
+                    Process::start(
+                        &binary("gaitmap-worker"),
+                        &["--master", &url, "--threads", "1"],
+                        &dir.join(format!("w{i}.log")),
+                    )
+                })
+                .collect();
+            let pid = master.child.id();
+            let (mut peak_kb, mut first, mut last) = (0u64, None, None);
+            while master.child.try_wait().unwrap().is_none() {
+                peak_kb = peak_kb.max(process_figures(pid).0);
+                if let Some(n) = evaluations(http) {
+                    let now = Instant::now();
+                    if n >= budget / 10 && first.is_none() {
+                        first = Some((now, n));
+                    }
+                    if n <= budget * 9 / 10 {
+                        last = Some((now, n));
+                    }
+                }
+                std::thread::sleep(Duration::from_millis(50));
             }
-            std::thread::sleep(Duration::from_millis(50));
+            let rate = match (first, last) {
+                (Some((t0, n0)), Some((t1, n1))) if t1 > t0 => {
+                    (n1 - n0) as f64 / (t1 - t0).as_secs_f64()
+                }
+                _ => f64::NAN,
+            };
+            println!(
+                "  {scheduling:>12}, {workers} worker processes x 1 thread, {niches} niches, batches \
+                 of 2390 in chunks of 10, {budget} instant evaluations: {rate:.0} evaluations/s \
+                 ({:.0} % of the goal); master peak RSS {:.1} MB",
+                100.0 * rate / GOAL,
+                peak_kb as f64 / 1024.0
+            );
         }
-        // The master keeps answering for 2 s after the last generation so workers hear the end.
-        let wall = start.elapsed().as_secs_f64() - 2.0;
-        println!(
-            "dispatch: {niches} niches, {workers} worker processes x 1 thread, batches of 2390 in chunks of 10, \
-             {budget} instant evaluations: {:.0} evaluations/s; master peak RSS {:.1} MB",
-            budget as f64 / wall,
-            peak_kb as f64 / 1024.0
-        );
     }
 }
