@@ -71,6 +71,9 @@ pub struct Coordinator {
     state: Mutex<State>,
     /// Signalled when a generation completes, new work appears, or the run finishes.
     changed: Condvar,
+    /// The same signal for asynchronous waiters (long-polling leases wait on it without holding
+    /// a thread each, which a thousand workers would otherwise need).
+    epoch: tokio::sync::watch::Sender<u64>,
     /// The fingerprint every worker must report.
     pub fingerprint: String,
     pub lease_time: Duration,
@@ -95,6 +98,7 @@ impl Coordinator {
                 rejected: 0,
             }),
             changed: Condvar::new(),
+            epoch: tokio::sync::watch::Sender::new(0),
             fingerprint,
             lease_time,
         }
@@ -162,6 +166,17 @@ impl Coordinator {
         (s.dispatcher.lease(worker, max.min(share), now), finished)
     }
 
+    /// Wakes everybody waiting for a change.
+    fn announce(&self) {
+        self.changed.notify_all();
+        self.epoch.send_modify(|e| *e += 1);
+    }
+
+    /// A receiver that sees every change from now on, for asynchronous waiting.
+    pub fn changes(&self) -> tokio::sync::watch::Receiver<u64> {
+        self.epoch.subscribe()
+    }
+
     /// Waits (at most `timeout`) for something to change: new work or the end of the run.
     pub fn wait_for_change(&self, timeout: Duration) {
         let s = self.lock();
@@ -191,7 +206,7 @@ impl Coordinator {
             })
             .collect();
         if wake {
-            self.changed.notify_all();
+            self.announce();
         }
         outcomes
     }
@@ -256,7 +271,7 @@ impl Coordinator {
                 released,
                 "worker disconnected; its chunks are re-dispatched"
             );
-            self.changed.notify_all();
+            self.announce();
         }
         released
     }
@@ -282,7 +297,7 @@ impl Coordinator {
                 "worker left"
             );
         }
-        self.changed.notify_all();
+        self.announce();
         released
     }
 
@@ -304,13 +319,13 @@ impl Coordinator {
     /// Marks the run over: workers are told to stop.
     pub fn finish(&self) {
         self.lock().finished = true;
-        self.changed.notify_all();
+        self.announce();
     }
 
     /// Queues generation `generation`'s genomes for the workers, after any already in flight.
     pub fn dispatch(&self, generation: u64, genomes: Vec<f64>) {
         self.lock().dispatcher.start(generation, genomes);
-        self.changed.notify_all();
+        self.announce();
     }
 
     /// Waits for the oldest generation in flight to complete and returns its results in genome

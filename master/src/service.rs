@@ -14,9 +14,6 @@ use tonic::{Request, Response, Status};
 /// How long a lease request waits for work before answering empty-handed.
 pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
 
-/// How often an attached worker's stream checks whether the run is over (and ends).
-const ATTACH_POLL: std::time::Duration = std::time::Duration::from_millis(250);
-
 /// Most chunks one lease request may ask for, and one submission may carry.
 pub const MAX_CHUNKS_PER_CALL: u32 = 1024;
 
@@ -73,18 +70,13 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
                 "max_chunks must be 1 to {MAX_CHUNKS_PER_CALL}"
             )));
         }
-        // Long poll: with nothing to hand out, wait (off the async threads) until the next
-        // generation starts or the run ends, so workers never sleep through a boundary.
+        // Long poll: with nothing to hand out, wait until the next generation starts or the
+        // run ends (or a second), so workers never sleep through a boundary.
+        let mut changes = self.coordinator.changes();
         let mut attempt = self.coordinator.lease(r.worker_id, r.max_chunks as usize);
         if attempt.0.is_empty() && !attempt.1 {
-            let coordinator = self.coordinator.clone();
-            let (worker, max) = (r.worker_id, r.max_chunks as usize);
-            attempt = tokio::task::spawn_blocking(move || {
-                coordinator.wait_for_change(LONG_POLL);
-                coordinator.lease(worker, max)
-            })
-            .await
-            .map_err(|e| Status::internal(format!("lease wait failed: {e}")))?;
+            let _ = tokio::time::timeout(LONG_POLL, changes.changed()).await;
+            attempt = self.coordinator.lease(r.worker_id, r.max_chunks as usize);
         }
         let (leases, finished) = attempt;
         let chunks: Vec<pb::Chunk> = leases
@@ -180,16 +172,21 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
         self.coordinator.attached(worker);
         let (events, stream) = tokio::sync::mpsc::channel(1);
         let coordinator = self.coordinator.clone();
-        // The stream's receiver is dropped when the connection goes: `closed` then fires.
+        // The stream's receiver is dropped when the connection goes: `closed` then fires. The
+        // stream ends when the run does (the coordinator announces it).
+        let mut changes = coordinator.changes();
         tokio::spawn(async move {
             loop {
+                if coordinator.is_finished() {
+                    return;
+                }
                 tokio::select! {
                     _ = events.closed() => {
                         coordinator.disconnected(worker);
                         return;
                     }
-                    _ = tokio::time::sleep(ATTACH_POLL) => {
-                        if coordinator.is_finished() {
+                    changed = changes.changed() => {
+                        if changed.is_err() {
                             return;
                         }
                     }

@@ -170,6 +170,8 @@ fn main() {
         &batch_s,
         "--scheduling",
         "pipelined",
+        "--dump-period",
+        "1000000000",
         "--out",
         out.to_str().unwrap(),
         "--cvt-cache",
@@ -230,10 +232,11 @@ fn main() {
         tallies
     });
     let wall = start.elapsed().as_secs_f64();
+    // The run is over: the master answers a little longer, then exits; the polls stop here.
+    done.store(true, Ordering::SeqCst);
     let status = master
         .wait(Duration::from_secs(120))
         .expect("the master finished");
-    done.store(true, Ordering::SeqCst);
     let (mut latencies, failures, peak_rss, peak_fds, last_cpu) =
         observer.join().expect("observer");
     assert!(status.success(), "the master failed");
