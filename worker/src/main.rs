@@ -1,5 +1,6 @@
-//! gaitmap-worker: joins a master, keeps a few chunks in hand, evaluates them on N threads (one
-//! simulation at a time per thread), returns the results, and heartbeats its leases. It holds no
+//! gaitmap-worker: joins a master, keeps about half a second of work in hand (at least two
+//! chunks per thread), evaluates it on N threads (one simulation at a time per thread), returns
+//! the results of every chunk finished meanwhile in one call, and heartbeats its leases. It holds no
 //! state that matters: kill it at any time and its chunks go to another worker. On SIGTERM or
 //! Ctrl-C it hands its unfinished chunks back and exits. It reconnects with back-off when the
 //! master is away.
