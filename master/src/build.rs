@@ -230,6 +230,9 @@ fn drive(
         )?),
         None => None,
     };
+    if let Some(warning) = config.dump_warning() {
+        tracing::warn!("{warning}");
+    }
     tracing::info!(dir = %run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = workers.local, listen = ?workers.listen, "map build running");
 
     let bar = progress_bar(config.engine.total_evaluations(), "evaluations");

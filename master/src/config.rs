@@ -133,6 +133,22 @@ impl RunConfig {
         self.engine.validate().map_err(anyhow::Error::msg)
     }
 
+    /// Why the archive dumps would slow this run down, if they would: every dump writes each
+    /// elite as text (about 12 us apiece, 0.5 s at 40,000 niches), so dumping more often than
+    /// every two evaluations per niche costs more than the map build itself with fast tasks.
+    pub fn dump_warning(&self) -> Option<String> {
+        let enough = 2 * self.niches as u64;
+        (self.engine.dump_period < enough && self.engine.budget > self.engine.dump_period).then(
+            || {
+                format!(
+                    "dump_period is {} evaluations at {} niches: each dump writes the whole \
+                     archive as text; consider --dump-period {enough} or more",
+                    self.engine.dump_period, self.niches
+                )
+            },
+        )
+    }
+
     /// Descriptor dimension of the task.
     pub fn descriptor_dim(&self) -> usize {
         self.task.descriptor_dim()
@@ -167,6 +183,21 @@ mod tests {
                 .total_evaluations(),
             40_001_430
         );
+    }
+
+    #[test]
+    fn frequent_dumps_of_a_big_map_are_flagged_and_the_presets_are_not() {
+        for preset in [Preset::Quick, Preset::Paper20k, Preset::Paper40k] {
+            assert_eq!(RunConfig::preset(preset).dump_warning(), None, "{preset:?}");
+        }
+        let mut c = RunConfig::preset(Preset::Quick);
+        c.niches = 40_000;
+        let warning = c
+            .dump_warning()
+            .expect("5,000 at 40,000 niches is too often");
+        assert!(warning.contains("--dump-period 80000"), "{warning}");
+        c.engine.budget = 4_000;
+        assert_eq!(c.dump_warning(), None, "no dump before the end");
     }
 
     #[test]
