@@ -123,6 +123,11 @@ fn seed_plus_plus(
                 }
             });
             radius[j] = new_radius;
+            // A cluster only shrinks; without this its list keeps the room of its largest size,
+            // and over k steps that adds up to tens of megabytes.
+            if members[j].capacity() > 2 * members[j].len() + 16 {
+                members[j].shrink_to_fit();
+            }
         }
         radius.push(
             stolen
@@ -209,9 +214,18 @@ fn assign(
     let n = points.len() / dim;
     let chunks = n.div_ceil(CHUNK);
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut partials: Vec<Option<(Vec<f64>, usize)>> = vec![None; chunks];
-    let slots: Vec<std::sync::Mutex<&mut Option<(Vec<f64>, usize)>>> =
-        partials.iter_mut().map(std::sync::Mutex::new).collect();
+    // Chunks' sums are added up in chunk order (so the result does not depend on the number of
+    // threads), each as soon as the ones before it are in: at most `window` chunks' sums (k *
+    // (dim + 1) values each, 2.2 MB at k = 40,000) are held at once instead of all of them.
+    let window = 2 * threads.max(1);
+    let merge = std::sync::Mutex::new(Merge {
+        next: 0,
+        waiting: std::collections::BTreeMap::new(),
+        total: vec![0.0; k * (dim + 1)],
+        changed: 0,
+    });
+    let room = std::sync::Condvar::new();
+    let lock = || merge.lock().unwrap_or_else(|p| p.into_inner());
     let bound_chunks: Vec<std::sync::Mutex<(&mut [u32], &mut [f64], &mut [f64])>> = bounds
         .assigned
         .chunks_mut(CHUNK)
@@ -226,6 +240,12 @@ fn assign(
                 if c >= chunks {
                     break;
                 }
+                // The chunk `next` is being computed by another thread, so this wait ends.
+                let mut m = lock();
+                while c >= m.next + window {
+                    m = room.wait(m).unwrap_or_else(|p| p.into_inner());
+                }
+                drop(m);
                 let mut guard = bound_chunks[c].lock().expect("chunk lock");
                 let (assigned, upper, lower) = &mut *guard;
                 let mut sums = vec![0.0; k * (dim + 1)];
@@ -255,21 +275,31 @@ fn assign(
                     }
                     s[dim] += 1.0;
                 }
-                **slots[c].lock().expect("slot lock") = Some((sums, changed));
+                let mut guard = lock();
+                let m = &mut *guard;
+                m.waiting.insert(c, (sums, changed));
+                while let Some((sums, changed)) = m.waiting.remove(&m.next) {
+                    m.total.iter_mut().zip(&sums).for_each(|(t, s)| *t += s);
+                    m.changed += changed;
+                    m.next += 1;
+                }
+                drop(guard);
+                room.notify_all();
             });
         }
     });
-    drop(slots);
-    let mut total = vec![0.0; k * (dim + 1)];
-    let mut changed = 0;
-    for (sums, c) in partials
-        .into_iter()
-        .map(|p| p.expect("every chunk was assigned"))
-    {
-        total.iter_mut().zip(&sums).for_each(|(t, s)| *t += s);
-        changed += c;
-    }
-    (total, changed)
+    let m = merge.into_inner().unwrap_or_else(|p| p.into_inner());
+    debug_assert_eq!(m.next, chunks, "every chunk was added");
+    (m.total, m.changed)
+}
+
+/// Chunks' sums waiting to be added in order, and the total so far.
+struct Merge {
+    /// The next chunk to add.
+    next: usize,
+    waiting: std::collections::BTreeMap<usize, (Vec<f64>, usize)>,
+    total: Vec<f64>,
+    changed: usize,
 }
 
 /// Mean over dimensions of the samples' variance (scikit-learn scales its tolerance by it).
@@ -378,6 +408,29 @@ mod tests {
         let other = compute(CvtParams { seed: 10, ..params }, 2, &mut |_| {});
         assert_ne!(one, other);
         assert!(one.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+
+    #[test]
+    fn the_centroids_are_the_ones_earlier_versions_computed() {
+        // Cached centroid files are named by their parameters only, so a change of algorithm
+        // that moves any value would silently mix two CVTs. 100,000 samples are 7 chunks, more
+        // than the sums held at once on 1 or 2 threads. The value was computed before the sums
+        // were merged as they arrive.
+        let params = CvtParams {
+            k: 300,
+            dim: 6,
+            samples: 100_000,
+            seed: 7,
+        };
+        for threads in [1, 3] {
+            let c = compute(params, threads, &mut |_| {});
+            let bytes: Vec<u8> = c.iter().flat_map(|v| v.to_bits().to_le_bytes()).collect();
+            assert_eq!(
+                crate::hash::Fnv1a::of(&bytes),
+                0x744d_c959_a71a_a6e4,
+                "{threads} threads"
+            );
+        }
     }
 
     #[test]
