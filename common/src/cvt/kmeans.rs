@@ -57,8 +57,34 @@ pub fn compute(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let points: Vec<f64> = (0..samples * dim).map(|_| rng.random::<f64>()).collect();
     let mut centres = seed_plus_plus(&points, dim, k, &mut rng, progress);
-    lloyd(&points, dim, &mut centres, threads.max(1), progress);
+    let tolerance = RELATIVE_TOLERANCE * mean_variance(&points, dim);
+    // The Lloyd iterations read the samples chunk by chunk, regenerated: 48 MB fewer held at
+    // 1,000,000 samples, for a few milliseconds per iteration.
+    drop(points);
+    let source = Samples { seed, samples, dim };
+    lloyd(&source, &mut centres, tolerance, threads.max(1), progress);
     centres
+}
+
+/// The uniform samples of a CVT: the first `samples * dim` draws of the seeded generator, so any
+/// chunk of them can be generated again from the position where it starts in the stream.
+struct Samples {
+    seed: u64,
+    samples: usize,
+    dim: usize,
+}
+
+impl Samples {
+    /// Chunk `c` (samples `c * CHUNK` on, at most CHUNK of them) into `out`.
+    fn chunk(&self, c: usize, out: &mut Vec<f64>) {
+        let start = c * CHUNK;
+        let end = ((c + 1) * CHUNK).min(self.samples);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        // Each f64 takes one 64-bit draw, two 32-bit words of the stream.
+        rng.set_word_pos(2 * (start * self.dim) as u128);
+        out.clear();
+        out.extend((0..(end - start) * self.dim).map(|_| rng.random::<f64>()));
+    }
 }
 
 /// Mean squared distance from `samples` fresh uniform points (seeded) to their nearest centroid.
@@ -152,15 +178,14 @@ struct Bounds {
 }
 
 fn lloyd(
-    points: &[f64],
-    dim: usize,
+    samples: &Samples,
     centres: &mut [f64],
+    tolerance: f64,
     threads: usize,
     progress: &mut dyn FnMut(CvtProgress),
 ) {
-    let n = points.len() / dim;
+    let (n, dim) = (samples.samples, samples.dim);
     let k = centres.len() / dim;
-    let tolerance = RELATIVE_TOLERANCE * mean_variance(points, dim);
     let mut bounds = Bounds {
         assigned: vec![0; n],
         upper: vec![f64::INFINITY; n],
@@ -170,7 +195,7 @@ fn lloyd(
     for iteration in 1..=MAX_ITERATIONS {
         let tree = KdTree::new(centres.to_vec(), dim);
         let max_drift = drift.iter().copied().fold(0.0, f64::max);
-        let (sums, changed) = assign(points, dim, &tree, &drift, max_drift, &mut bounds, threads);
+        let (sums, changed) = assign(samples, &tree, &drift, max_drift, &mut bounds, threads);
         let mut shift = 0.0;
         for j in 0..k {
             let count = sums[j * (dim + 1) + dim];
@@ -202,8 +227,7 @@ fn lloyd(
 /// Assigns every point to its nearest centre (searching only where the bounds cannot decide),
 /// returning per-centre coordinate sums and counts, and how many assignments changed.
 fn assign(
-    points: &[f64],
-    dim: usize,
+    samples: &Samples,
     tree: &KdTree,
     drift: &[f64],
     max_drift: f64,
@@ -211,8 +235,8 @@ fn assign(
     threads: usize,
 ) -> (Vec<f64>, usize) {
     let k = tree.len();
-    let n = points.len() / dim;
-    let chunks = n.div_ceil(CHUNK);
+    let dim = samples.dim;
+    let chunks = samples.samples.div_ceil(CHUNK);
     let next = std::sync::atomic::AtomicUsize::new(0);
     // Chunks' sums are added up in chunk order (so the result does not depend on the number of
     // threads), each as soon as the ones before it are in: at most `window` chunks' sums (k *
@@ -248,11 +272,12 @@ fn assign(
                 drop(m);
                 let mut guard = bound_chunks[c].lock().expect("chunk lock");
                 let (assigned, upper, lower) = &mut *guard;
+                let mut points = Vec::with_capacity(CHUNK * dim);
+                samples.chunk(c, &mut points);
                 let mut sums = vec![0.0; k * (dim + 1)];
                 let mut changed = 0;
                 for local in 0..assigned.len() {
-                    let i = c * CHUNK + local;
-                    let x = &points[i * dim..(i + 1) * dim];
+                    let x = &points[local * dim..(local + 1) * dim];
                     let a = assigned[local] as usize;
                     upper[local] += drift[a];
                     lower[local] -= max_drift;
