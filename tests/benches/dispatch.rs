@@ -7,8 +7,9 @@
 //! Run: `cargo bench -p gaitmap-e2e --bench dispatch` (after `cargo build --release --workspace`,
 //! which builds gaitmap-master and gaitmap-worker).
 
-use gaitmap_e2e::{binary, free_port, http_get, process_figures, scratch, wait_for_port, Process};
-use std::path::PathBuf;
+use gaitmap_e2e::{
+    binary, free_port, http_get, process_figures, scratch, user_cvt_cache, wait_for_port, Process,
+};
 use std::time::{Duration, Instant};
 
 /// The goal this benchmark measures against.
@@ -30,8 +31,7 @@ fn main() {
             let (port, http) = (free_port(), free_port());
             let (listen, http_listen) = (format!("127.0.0.1:{port}"), format!("127.0.0.1:{http}"));
             let out = dir.join("run");
-            let cache = PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into()))
-                .join(".cache/gaitmap");
+            let cache = user_cvt_cache();
             let (niches_s, budget_s) = (niches.to_string(), budget.to_string());
             let args = [
                 "run",

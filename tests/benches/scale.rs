@@ -11,10 +11,11 @@
 //! `--budget E` (default 1,000,000).
 
 use gaitmap_common::tasks::Task;
-use gaitmap_e2e::{binary, free_port, http_get, process_figures, scratch, wait_for_port, Process};
+use gaitmap_e2e::{
+    binary, free_port, http_get, process_figures, scratch, user_cvt_cache, wait_for_port, Process,
+};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -155,8 +156,7 @@ fn main() {
     let (port, http) = (free_port(), free_port());
     let (listen, http_listen) = (format!("127.0.0.1:{port}"), format!("127.0.0.1:{http}"));
     let out = dir.join("run");
-    let cache =
-        PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache/gaitmap");
+    let cache = user_cvt_cache();
     let (batch_s, budget_s) = (batch.to_string(), budget.to_string());
     let args = [
         "run",

@@ -182,3 +182,9 @@ pub fn process_figures(pid: u32) -> (u64, usize, f64) {
     };
     (rss, fds, (ticks(11) + ticks(12)) / 100.0)
 }
+
+/// The user's CVT cache (`~/.cache/gaitmap`), which benchmarks share so that the 40,000-niche
+/// CVT is computed once per machine rather than once per run.
+pub fn user_cvt_cache() -> PathBuf {
+    PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache/gaitmap")
+}
