@@ -7,9 +7,7 @@
 //! Run: `cargo bench -p gaitmap-e2e --bench dispatch` (after `cargo build --release --workspace`,
 //! which builds gaitmap-master and gaitmap-worker).
 
-use gaitmap_e2e::{
-    binary, free_port, http_get, process_figures, scratch, user_cvt_cache, wait_for_port, Process,
-};
+use gaitmap_e2e::{binary, http_get, process_figures, scratch, BenchMaster, Process};
 use std::time::{Duration, Instant};
 
 /// The goal this benchmark measures against.
@@ -22,43 +20,17 @@ fn evaluations(http: u16) -> Option<u64> {
 
 fn main() {
     let budget = 2_000_000u64;
-    let niches = 40_000usize;
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("dispatch benchmark on {cpus} cores; the goal is {GOAL:.0} evaluations/s");
     for scheduling in ["generational", "pipelined"] {
         for workers in [2usize, 4] {
             let dir = scratch(&format!("dispatch-{scheduling}-{workers}"));
-            let (port, http) = (free_port(), free_port());
-            let (listen, http_listen) = (format!("127.0.0.1:{port}"), format!("127.0.0.1:{http}"));
-            let out = dir.join("run");
-            let cache = user_cvt_cache();
-            let (niches_s, budget_s) = (niches.to_string(), budget.to_string());
-            let args = [
-                "run",
-                "--task",
-                "rastrigin",
-                "--niches",
-                &niches_s,
-                "--budget",
-                &budget_s,
-                "--batch-size",
-                "2390",
-                "--scheduling",
-                scheduling,
-                "--dump-period",
-                "1000000000",
-                "--out",
-                out.to_str().unwrap(),
-                "--cvt-cache",
-                cache.to_str().unwrap(),
-                "--listen",
-                &listen,
-                "--http",
-                &http_listen,
-            ];
-            let mut master =
-                Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
-            wait_for_port(port, Duration::from_secs(900));
+            let BenchMaster {
+                process: mut master,
+                port,
+                http,
+                ..
+            } = BenchMaster::start(&dir, budget, 2390, scheduling);
             let url = format!("http://127.0.0.1:{port}");
             let _workers: Vec<Process> = (0..workers)
                 .map(|i| {
@@ -91,7 +63,7 @@ fn main() {
                 _ => f64::NAN,
             };
             println!(
-                "  {scheduling:>12}, {workers} worker processes x 1 thread, {niches} niches, batches \
+                "  {scheduling:>12}, {workers} worker processes x 1 thread, 40000 niches, batches \
                  of 2390 in chunks of 10, {budget} instant evaluations: {rate:.0} evaluations/s \
                  ({:.0} % of the goal); master peak RSS {:.1} MB",
                 100.0 * rate / GOAL,

@@ -11,9 +11,7 @@
 //! `--budget E` (default 1,000,000).
 
 use gaitmap_common::tasks::Task;
-use gaitmap_e2e::{
-    binary, free_port, http_get, process_figures, scratch, user_cvt_cache, wait_for_port, Process,
-};
+use gaitmap_e2e::{http_get, process_figures, scratch, BenchMaster};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -153,36 +151,12 @@ fn main() {
             .fingerprint()
             .to_string();
     let dir = scratch("scale");
-    let (port, http) = (free_port(), free_port());
-    let (listen, http_listen) = (format!("127.0.0.1:{port}"), format!("127.0.0.1:{http}"));
-    let out = dir.join("run");
-    let cache = user_cvt_cache();
-    let (batch_s, budget_s) = (batch.to_string(), budget.to_string());
-    let args = [
-        "run",
-        "--task",
-        "rastrigin",
-        "--niches",
-        "40000",
-        "--budget",
-        &budget_s,
-        "--batch-size",
-        &batch_s,
-        "--scheduling",
-        "pipelined",
-        "--dump-period",
-        "1000000000",
-        "--out",
-        out.to_str().unwrap(),
-        "--cvt-cache",
-        cache.to_str().unwrap(),
-        "--listen",
-        &listen,
-        "--http",
-        &http_listen,
-    ];
-    let mut master = Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
-    wait_for_port(port, Duration::from_secs(600));
+    let BenchMaster {
+        process: mut master,
+        port,
+        http,
+        out,
+    } = BenchMaster::start(&dir, budget, batch, "pipelined");
     let pid = master.child.id();
     let (idle_rss, idle_fds, idle_cpu) = process_figures(pid);
 

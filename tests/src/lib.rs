@@ -188,3 +188,58 @@ pub fn process_figures(pid: u32) -> (u64, usize, f64) {
 pub fn user_cvt_cache() -> PathBuf {
     PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache/gaitmap")
 }
+
+/// A master as the master-side benchmarks run it: an instant task (Rastrigin) at the paper's
+/// 40,000 niches from the user's CVT cache, no archive dump before the end, serving workers and
+/// HTTP on free loopback ports; ready (listening) when returned.
+pub struct BenchMaster {
+    pub process: Process,
+    /// The evaluation and archive services' port.
+    pub port: u16,
+    /// The `/status` and `/metrics` port.
+    pub http: u16,
+    /// The run directory.
+    pub out: PathBuf,
+}
+
+impl BenchMaster {
+    /// Starts a run of `budget` evaluations in batches of `batch`, scheduled `scheduling`, in `dir`.
+    pub fn start(dir: &Path, budget: u64, batch: u64, scheduling: &str) -> BenchMaster {
+        let (port, http) = (free_port(), free_port());
+        let (listen, http_listen) = (format!("127.0.0.1:{port}"), format!("127.0.0.1:{http}"));
+        let (out, cache) = (dir.join("run"), user_cvt_cache());
+        let (budget, batch) = (budget.to_string(), batch.to_string());
+        let args = [
+            "run",
+            "--task",
+            "rastrigin",
+            "--niches",
+            "40000",
+            "--budget",
+            &budget,
+            "--batch-size",
+            &batch,
+            "--scheduling",
+            scheduling,
+            "--dump-period",
+            "1000000000",
+            "--out",
+            out.to_str().expect("a UTF-8 path"),
+            "--cvt-cache",
+            cache.to_str().expect("a UTF-8 path"),
+            "--listen",
+            &listen,
+            "--http",
+            &http_listen,
+        ];
+        let process = Process::start(&binary("gaitmap-master"), &args, &dir.join("master.log"));
+        // The first run on a machine computes the 40,000-niche CVT.
+        wait_for_port(port, Duration::from_secs(900));
+        BenchMaster {
+            process,
+            port,
+            http,
+            out,
+        }
+    }
+}
