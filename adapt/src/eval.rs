@@ -1,13 +1,13 @@
 //! `gaitmap-adapt eval`: one simulated evaluation of a gait (JSON out, optional per-step trace),
 //! or every damage combination of a scenario (a table), run on all cores.
 
-use crate::{GaitChoice, InfeasibleGait};
+use crate::gait::{GaitChoice, InfeasibleGait};
 use anyhow::{Context, Result};
 use clap::Args;
-use gaitmap_common::damage::{FailedLegs, Scenario};
-use gaitmap_common::files::AtomicFile;
-use gaitmap_common::genome::Genome;
+use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
+use gaitmap_common::hexapod::genome::Genome;
 use gaitmap_common::sim::{trace, Evaluation, Mode, SimSettings, Simulator, Termination};
+use gaitmap_common::util::files::AtomicFile;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -23,14 +23,15 @@ pub struct EvalArgs {
     #[arg(long)]
     scenario: Option<Scenario>,
     /// Evaluation length in seconds.
-    #[arg(long, default_value_t = 5.0, value_parser = positive_seconds)]
+    #[arg(long, default_value_t = 5.0, value_parser = evaluation_seconds)]
     duration: f64,
     /// Write a per-step CSV trace of the evaluation here (not with --scenario).
     #[arg(long, conflicts_with = "scenario")]
     trace: Option<PathBuf>,
 }
 
-fn positive_seconds(text: &str) -> Result<f64, String> {
+/// A clap parser for an evaluation's length: up to an hour of simulated walking.
+fn evaluation_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(s) if s.is_finite() && s > 0.0 && s <= 3600.0 => Ok(s),
         _ => Err(format!(
@@ -118,9 +119,9 @@ fn report(
 /// Evaluates every combination of `scenario` on all cores and prints one row per combination.
 fn scenario_table(sim: &Simulator, genome: &Genome, scenario: Scenario) -> Result<()> {
     let combinations = scenario.combinations();
-    let results = gaitmap_common::parallel::map_on_cores(
+    let results = gaitmap_common::util::parallel::map_on_cores(
         &combinations,
-        gaitmap_common::parallel::cores(),
+        gaitmap_common::util::parallel::cores(),
         |failed| {
             let start = Instant::now();
             let e = sim.evaluate(genome, Mode::Damaged { failed: failed.0 });

@@ -2,14 +2,14 @@
 //! run (niche, parameters in physical units, and a JSON line for the robot's firmware), then
 //! asks for the distance walked. It accepts a number in metres, `r` to show the gait again for a
 //! re-run, `s` to skip a gait that cannot be run (recorded as 0 m) and `q` to stop for now; any
-//! other answer is refused with a message and asked again.
+//! other answer is refused with a message and asked again. It is a trial runner of the M-BOA
+//! driver, like the simulator.
 
-use crate::session::{Measurement, TrialRunner, TrialView};
-use anyhow::Result;
-use gaitmap_common::controller::GaitController;
-use gaitmap_common::damage::FailedLegs;
-use gaitmap_common::genome::Genome;
-use gaitmap_common::robot::RobotModel;
+use gaitmap_common::hexapod::controller::GaitController;
+use gaitmap_common::hexapod::damage::FailedLegs;
+use gaitmap_common::hexapod::genome::Genome;
+use gaitmap_common::hexapod::robot::RobotModel;
+use gaitmap_common::mboa::driver::{Measurement, TrialRunner, TrialView};
 use std::io::{BufRead, Write};
 
 /// Longest believable walk in one trial, metres (a guard against typing centimetres).
@@ -36,7 +36,7 @@ impl<R: BufRead, W: Write> Operator<R, W> {
         }
     }
 
-    fn show(&mut self, t: &TrialView) -> Result<()> {
+    fn show(&mut self, t: &TrialView) -> std::io::Result<()> {
         let out = &mut self.out;
         writeln!(out)?;
         writeln!(
@@ -100,7 +100,7 @@ impl<R: BufRead, W: Write> Operator<R, W> {
 }
 
 impl<R: BufRead, W: Write> TrialRunner for Operator<R, W> {
-    fn run(&mut self, trial: &TrialView) -> Result<Measurement> {
+    fn run(&mut self, trial: &TrialView) -> std::io::Result<Measurement> {
         self.show(trial)?;
         loop {
             write!(
@@ -160,7 +160,9 @@ mod tests {
     }
 
     fn answer(input: &str) -> (Measurement, String) {
-        let genome = gaitmap_common::gaits::ReferenceGait::Tripod.genome().0;
+        let genome = gaitmap_common::hexapod::gaits::ReferenceGait::Tripod
+            .genome()
+            .0;
         let mut out = Vec::new();
         let m = Operator::new(input.as_bytes(), &mut out, FailedLegs::of(&[2]), 5.0)
             .run(&view(&genome))

@@ -3,10 +3,10 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use gaitmap_common::archive::{Archive, TextMap};
-use gaitmap_common::cvt::Centroids;
+use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::mboa::AdaptationMap;
-use gaitmap_common::robot::LEG_COUNT;
+use gaitmap_common::qd::archive::MapFile;
+use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_proto as pb;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -66,39 +66,29 @@ impl MapArgs {
     }
 }
 
+/// A map file in either format; a text map takes its CVT numbers from `centroids` if given.
 fn from_file(path: &Path, centroids: Option<&Path>) -> Result<AdaptationMap> {
-    let bytes =
-        std::fs::read(path).with_context(|| format!("cannot read the map {}", path.display()))?;
-    let label = path.display().to_string();
-    if bytes.starts_with(b"GAITMAP\0") {
-        return Ok(AdaptationMap::from_archive(&Archive::from_binary(
-            &bytes, &label,
-        )?));
-    }
-    let text = String::from_utf8(bytes)
-        .with_context(|| format!("{label} is neither a binary archive nor a text map"))?;
-    let parsed = TextMap::parse(&text, LEG_COUNT, &label)?;
-    Ok(match centroids {
-        Some(c) => {
-            let centroids = Arc::new(Centroids::load(c)?);
-            AdaptationMap::from_archive(&parsed.into_archive(centroids))
-        }
-        None => AdaptationMap::from_text_map(&parsed),
+    Ok(match MapFile::read(path, LEG_COUNT)? {
+        MapFile::Binary(archive) => AdaptationMap::from_archive(&archive),
+        MapFile::Text(text) => match centroids {
+            Some(c) => {
+                let centroids = Arc::new(Centroids::load(c)?);
+                AdaptationMap::from_archive(&text.into_archive(centroids))
+            }
+            None => AdaptationMap::from_text_map(&text),
+        },
     })
 }
 
+/// The map a master's archive service serves, in niche order.
 fn from_master(url: &str, args: &MapArgs) -> Result<AdaptationMap> {
-    let access = pb::ClientAccess::load(args.token_file.as_deref(), args.tls_ca.as_deref())
-        .map_err(anyhow::Error::msg)?;
+    let access = pb::ClientAccess::load(args.token_file.as_deref(), args.tls_ca.as_deref())?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .context("cannot start the network runtime")?;
     runtime.block_on(async {
-        let mut client = access
-            .archive_client(url)
-            .await
-            .map_err(anyhow::Error::msg)?;
+        let mut client = access.archive_client(url).await?;
         let refused = |s: tonic::Status| anyhow::anyhow!("the master refused: {}", s.message());
         let info = client
             .info(pb::InfoRequest {})

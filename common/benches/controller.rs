@@ -3,10 +3,10 @@
 //!
 //! Run: `cargo bench -p gaitmap-common --bench controller`
 
-use gaitmap_common::controller::{GaitController, Infeasible, InfeasibleCause};
-use gaitmap_common::gaits::ReferenceGait;
-use gaitmap_common::genome::{Genome, GENOME_LEN};
-use gaitmap_common::robot::RobotModel;
+use gaitmap_common::hexapod::controller::{GaitController, Infeasible, InfeasibleCause};
+use gaitmap_common::hexapod::gaits::ReferenceGait;
+use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
+use gaitmap_common::hexapod::robot::RobotModel;
 use rand::{Rng, SeedableRng};
 use std::collections::BTreeMap;
 use std::hint::black_box;

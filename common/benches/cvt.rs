@@ -3,7 +3,7 @@
 //!
 //! Run: `cargo bench -p gaitmap-common --bench cvt` (add `-- --full` for k = 40,000 from 1,000,000).
 
-use gaitmap_common::cvt::{kmeans, Centroids, CvtParams, CvtProgress};
+use gaitmap_common::qd::cvt::{kmeans, Centroids, CvtParams, CvtProgress};
 use std::time::Instant;
 
 fn main() {

@@ -6,9 +6,9 @@
 //! The centroids here are 40,000 uniform random points rather than a converged CVT (a CVT of that
 //! size takes minutes to compute); the k-d tree lookups cost the same.
 
-use gaitmap_common::cvt::Centroids;
-use gaitmap_common::engine::{EngineConfig, Evaluator, MapElites};
-use gaitmap_common::tasks::Rastrigin;
+use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::engine::{EngineConfig, Evaluator, MapElites};
+use gaitmap_common::qd::evaluators::Rastrigin;
 use rand::{Rng, SeedableRng};
 use std::sync::Arc;
 use std::time::{Duration, Instant};

@@ -3,10 +3,10 @@
 //!
 //! Run: `cargo bench -p gaitmap-common --bench simulation`
 
-use gaitmap_common::controller::GaitController;
-use gaitmap_common::gaits::ReferenceGait;
-use gaitmap_common::genome::{Genome, GENOME_LEN};
-use gaitmap_common::robot::RobotModel;
+use gaitmap_common::hexapod::controller::GaitController;
+use gaitmap_common::hexapod::gaits::ReferenceGait;
+use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
+use gaitmap_common::hexapod::robot::RobotModel;
 use gaitmap_common::sim::{Mode, SimSettings, Simulator, Termination};
 use rand::{Rng, SeedableRng};
 use std::time::Instant;

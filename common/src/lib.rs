@@ -1,25 +1,12 @@
-//! gaitmap's library: the hexapod model and gait controller, the simulated evaluation, and the
-//! algorithms (CVT, archive, MAP-Elites, quality metrics). Nothing here talks to a network; the
-//! binaries do.
+//! gaitmap's library, in the order a gait travels through it: the hexapod (genome, controller,
+//! kinematics, damage), its simulated evaluation, the quality-diversity algorithms that build a
+//! map of gaits, and M-BOA, which adapts with that map after damage. Nothing here talks to a
+//! network; the binaries do.
 
-pub mod archive;
-pub mod controller;
-pub mod cvt;
-pub mod damage;
-pub mod dispatch;
-pub mod engine;
-pub mod files;
-pub mod gaits;
-pub mod genome;
-pub mod gp;
-pub mod hash;
-pub mod kinematics;
+#![warn(missing_docs)]
+
+pub mod hexapod;
 pub mod mboa;
-pub mod numbers;
-pub mod parallel;
-pub mod quality;
-pub mod robot;
+pub mod qd;
 pub mod sim;
-pub mod tasks;
-pub mod token;
-pub mod variation;
+pub mod util;

@@ -7,11 +7,12 @@
 
 use crate::layout::{ExperimentDir, FinishedMap};
 use anyhow::{Context, Result};
-use gaitmap_common::damage::{FailedLegs, Scenario};
-use gaitmap_common::gaits::ReferenceGait;
-use gaitmap_common::mboa::{AdaptationMap, Mboa, MboaSettings};
-use gaitmap_common::parallel::map_on_cores;
+use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
+use gaitmap_common::hexapod::gaits::ReferenceGait;
+use gaitmap_common::mboa::driver::{self, SimRunner};
+use gaitmap_common::mboa::{AdaptationMap, MboaSettings};
 use gaitmap_common::sim::{SimSettings, Simulator};
+use gaitmap_common::util::parallel::map_on_cores;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 use std::fmt::Write as _;
@@ -19,11 +20,30 @@ use std::io::Write as _;
 use std::path::Path;
 use std::sync::Mutex;
 
+/// What a case measured: an adapted gait, or the reference tripod.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CaseKind {
+    /// M-BOA's best gait on one map.
+    Adapted,
+    /// The tripod, the paper's baseline.
+    Tripod,
+}
+
+impl std::fmt::Display for CaseKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            CaseKind::Adapted => "adapted",
+            CaseKind::Tripod => "tripod",
+        })
+    }
+}
+
 /// One finished case: M-BOA on one map under one damage, or the tripod under one damage.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaseRecord {
-    /// `adapted` or `tripod`.
-    pub kind: String,
+    /// What was measured.
+    pub kind: CaseKind,
     /// The map's name (`{niches}-seed{seed}`); empty for the tripod.
     pub map: String,
     pub niches: usize,
@@ -54,19 +74,15 @@ impl CaseRecord {
     }
 
     fn as_in_the_paper(&self, value: f64) -> f64 {
-        if self.kind == "tripod" {
+        if self.kind == CaseKind::Tripod {
             value.max(0.0)
         } else {
             value
         }
     }
 
-    fn key(&self) -> (String, String, String) {
-        (
-            self.kind.clone(),
-            self.map.clone(),
-            self.failed_legs.clone(),
-        )
+    fn key(&self) -> (CaseKind, String, String) {
+        (self.kind, self.map.clone(), self.failed_legs.clone())
     }
 }
 
@@ -141,7 +157,7 @@ pub fn run(
         .iter()
         .map(|r| serde_json::to_string(r).map(|s| s + "\n"))
         .collect::<Result<_, _>>()?;
-    gaitmap_common::files::write_atomic(&path, clean.as_bytes())?;
+    gaitmap_common::util::files::write_atomic(&path, clean.as_bytes())?;
     let done: HashSet<_> = existing.iter().map(CaseRecord::key).collect();
 
     let mut cases = Vec::new();
@@ -154,8 +170,8 @@ pub fn run(
         }
     }
     let key = |c: &Case| match c {
-        Case::Tripod(_, f) => ("tripod".to_string(), String::new(), f.to_string()),
-        Case::Adapted(m, _, _, f) => ("adapted".to_string(), m.name.clone(), f.to_string()),
+        Case::Tripod(_, f) => (CaseKind::Tripod, String::new(), f.to_string()),
+        Case::Adapted(m, _, _, f) => (CaseKind::Adapted, m.name.clone(), f.to_string()),
     };
     let todo: Vec<Case> = cases
         .into_iter()
@@ -175,7 +191,7 @@ pub fn run(
             Case::Tripod(scenario, failed) => {
                 let p = sim.trial(&ReferenceGait::Tripod.genome().0, &failed);
                 CaseRecord {
-                    kind: "tripod".into(),
+                    kind: CaseKind::Tripod,
                     map: String::new(),
                     niches: 0,
                     seed: 0,
@@ -190,11 +206,14 @@ pub fn run(
             }
             Case::Adapted(m, i, scenario, failed) => {
                 let map = &loaded[i];
-                let mut mboa = Mboa::new(map, settings)?;
-                let stop = mboa.run(&mut |c| sim.trial(map.genome(c), &failed))?;
+                let mut runner = SimRunner {
+                    sim: sim.clone(),
+                    failed,
+                };
+                let (mboa, stop) = driver::simulate(map, settings, &mut runner)?;
                 let best = *mboa.best().expect("a finished search has a trial");
                 CaseRecord {
-                    kind: "adapted".into(),
+                    kind: CaseKind::Adapted,
                     map: m.name.clone(),
                     niches: m.niches,
                     seed: m.seed,
@@ -204,10 +223,7 @@ pub fn run(
                     performance_m: best.measured,
                     speed_m_per_s: best.measured / duration,
                     best_niche: Some(best.niche),
-                    stop: serde_json::to_value(&stop)?["reason"]
-                        .as_str()
-                        .unwrap_or_default()
-                        .to_string(),
+                    stop: stop.kind().to_string(),
                 }
             }
         };
@@ -262,7 +278,7 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
             r.stop
         );
     }
-    gaitmap_common::files::write_atomic(&dir.join("cases.csv"), csv.as_bytes())?;
+    gaitmap_common::util::files::write_atomic(&dir.join("cases.csv"), csv.as_bytes())?;
     let mut tripod = format!(
         "# distance of the tripod per 5-s trial, m, clipped at 0 as in the paper's tables (raw values in cases.csv): one row per damage combination ({})\n",
         order.join(" ")
@@ -270,16 +286,19 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
     for f in &order {
         let clipped = records
             .iter()
-            .find(|r| r.kind == "tripod" && &r.failed_legs == f)
+            .find(|r| r.kind == CaseKind::Tripod && &r.failed_legs == f)
             .map_or("nan".to_string(), |r| {
                 format!("{:?}", r.paper_performance_m())
             });
         let _ = writeln!(tripod, "{clipped}");
     }
-    gaitmap_common::files::write_atomic(&dir.join("performance_tripod.dat"), tripod.as_bytes())?;
+    gaitmap_common::util::files::write_atomic(
+        &dir.join("performance_tripod.dat"),
+        tripod.as_bytes(),
+    )?;
     let mut sizes: Vec<usize> = records
         .iter()
-        .filter(|r| r.kind == "adapted")
+        .filter(|r| r.kind == CaseKind::Adapted)
         .map(|r| r.niches)
         .collect();
     sizes.sort();
@@ -287,7 +306,7 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
     for size in sizes {
         let mut seeds: Vec<u64> = records
             .iter()
-            .filter(|r| r.kind == "adapted" && r.niches == size)
+            .filter(|r| r.kind == CaseKind::Adapted && r.niches == size)
             .map(|r| r.seed)
             .collect();
         seeds.sort();
@@ -313,7 +332,7 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
                         records
                             .iter()
                             .find(|r| {
-                                r.kind == "adapted"
+                                r.kind == CaseKind::Adapted
                                     && r.niches == size
                                     && r.seed == s
                                     && &r.failed_legs == f
@@ -323,7 +342,7 @@ pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
                     .collect();
                 let _ = writeln!(table, "{}", row.join(" "));
             }
-            gaitmap_common::files::write_atomic(
+            gaitmap_common::util::files::write_atomic(
                 &dir.join(format!("{what}_{size}.dat")),
                 table.as_bytes(),
             )?;

@@ -2,11 +2,13 @@
 //! normal `gaitmap-master` run directory), `quality.csv`, `adaptation/` (case records, CSV,
 //! tables), `stats.csv` and `stats.md`, and `figures/`.
 
-use anyhow::{bail, Context, Result};
-use gaitmap_common::archive::TextMap;
-use gaitmap_common::cvt::{reference_file_name, Centroids};
+use anyhow::{Context, Result};
+use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::mboa::AdaptationMap;
-use gaitmap_common::robot::LEG_COUNT;
+use gaitmap_common::qd::archive::TextMap;
+use gaitmap_common::qd::cvt::{reference_file_name, Centroids};
+use gaitmap_master::run::config::RunConfig;
+use gaitmap_master::run::summary::Summary;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -37,7 +39,7 @@ impl FinishedMap {
     }
 
     /// The final map in the CVT's niche numbering.
-    pub fn load(&self) -> Result<gaitmap_common::archive::Archive> {
+    pub fn load(&self) -> Result<gaitmap_common::qd::archive::Archive> {
         let centroids = Arc::new(Centroids::load(&self.centroids())?);
         Ok(TextMap::load(&self.archive, LEG_COUNT)?.into_archive(centroids))
     }
@@ -94,28 +96,16 @@ impl ExperimentDir {
             let Some((niches, seed)) = parse_map_name(&name) else {
                 continue;
             };
-            let Ok(summary) = std::fs::read_to_string(dir.join("summary.json")) else {
+            let Some(summary) = Summary::load(&dir)? else {
                 continue;
             };
-            let summary: serde_json::Value = serde_json::from_str(&summary)
-                .with_context(|| format!("{}/summary.json is not JSON", dir.display()))?;
-            let Some(archive) = summary["final_archive"].as_str() else {
-                bail!("{}/summary.json names no final archive", dir.display());
-            };
-            let config = dir.join("config.toml");
-            let config: toml::Table = std::fs::read_to_string(&config)
-                .with_context(|| format!("cannot read {}", config.display()))?
-                .parse()
-                .with_context(|| format!("{} is not TOML", config.display()))?;
-            let Some(duration) = config.get("duration").and_then(toml::Value::as_float) else {
-                bail!("{}/config.toml has no duration", dir.display());
-            };
+            let config = RunConfig::load(&dir.join("config.toml"))?;
             found.push(FinishedMap {
                 name,
                 niches,
                 seed,
-                archive: dir.join(archive),
-                duration,
+                archive: dir.join(summary.final_archive),
+                duration: config.duration,
                 dir,
             });
         }

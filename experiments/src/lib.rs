@@ -4,6 +4,7 @@
 //! thin command line over them.
 
 pub mod adaptation;
+pub mod cli;
 pub mod figures;
 pub mod layout;
 pub mod maps;

@@ -5,7 +5,8 @@
 
 use crate::layout::ExperimentDir;
 use anyhow::{bail, Context, Result};
-use gaitmap_common::quality::{self, MapQuality};
+use gaitmap_common::qd::quality::{self, MapQuality};
+use gaitmap_master::run::summary::SUMMARY_FILE;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -91,7 +92,7 @@ pub fn build(
         for seed in 1..=plan.repeats {
             let dir = exp.map_dir(niches, seed);
             let name = format!("{niches}-seed{seed}");
-            if dir.join("summary.json").exists() {
+            if dir.join(SUMMARY_FILE).exists() {
                 report(&name, &MapStep::AlreadyFinished);
                 continue;
             }
@@ -106,7 +107,7 @@ pub fn build(
                     if !status.success() {
                         bail!("gaitmap-master {} failed ({status})", args.join(" "));
                     }
-                    if !dir.join("summary.json").exists() {
+                    if !dir.join(SUMMARY_FILE).exists() {
                         bail!(
                             "map {name} was interrupted; run the same command again to resume it"
                         );
@@ -181,7 +182,7 @@ pub fn quality_table(exp: &ExperimentDir) -> Result<(String, Vec<(usize, MapQual
         for m in &group {
             performances.push(quality::niche_performances(&m.load()?));
         }
-        let q = quality::map_quality(&performances).map_err(anyhow::Error::msg)?;
+        let q = quality::map_quality(&performances)?;
         for (m, q) in group.iter().zip(q) {
             let _ = writeln!(
                 csv,

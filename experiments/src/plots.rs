@@ -2,15 +2,15 @@
 //! plots from the quality table, adaptation box plots from the case records, and for any gait its
 //! gait diagram and path.
 
-use crate::adaptation::{self, CaseRecord};
+use crate::adaptation::{self, CaseKind, CaseRecord};
 use crate::figures::{
     self, BoxGroup, BoxPanel, BoxesFigure, GaitDiagram, PathFigure, ProgressFigure, SizeSeries,
 };
 use crate::layout::ExperimentDir;
 use anyhow::{Context, Result};
-use gaitmap_common::damage::{FailedLegs, Scenario};
-use gaitmap_common::genome::Genome;
-use gaitmap_common::quality::{self, MapQuality};
+use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
+use gaitmap_common::hexapod::genome::Genome;
+use gaitmap_common::qd::quality::{self, MapQuality};
 use gaitmap_common::sim::{Mode, SimSettings, Simulator};
 use std::path::{Path, PathBuf};
 
@@ -34,10 +34,7 @@ pub fn progress_figure(exp: &ExperimentDir) -> Result<ProgressFigure> {
             let path = m.dir.join("log.dat");
             let text = std::fs::read_to_string(&path)
                 .with_context(|| format!("cannot read {}", path.display()))?;
-            logs.push(
-                quality::parse_log(&text, &path.display().to_string())
-                    .map_err(anyhow::Error::msg)?,
-            );
+            logs.push(quality::parse_log(&text, &path.display().to_string())?);
         }
         sizes.push(SizeSeries {
             niches,
@@ -96,7 +93,7 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
     let sizes = sizes_of(
         records
             .iter()
-            .filter(|r| r.kind == "adapted")
+            .filter(|r| r.kind == CaseKind::Adapted)
             .map(|r| r.niches),
     );
     let groups = |f: fn(&CaseRecord) -> f64| -> Vec<BoxGroup> {
@@ -109,7 +106,9 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
                     .map(|sc| {
                         records
                             .iter()
-                            .filter(|r| r.kind == "adapted" && r.niches == s && &r.scenario == sc)
+                            .filter(|r| {
+                                r.kind == CaseKind::Adapted && r.niches == s && &r.scenario == sc
+                            })
                             .map(f)
                             .collect()
                     })
@@ -122,7 +121,7 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
         .map(|sc| {
             let v: Vec<f64> = records
                 .iter()
-                .filter(|r| r.kind == "tripod" && &r.scenario == sc)
+                .filter(|r| r.kind == CaseKind::Tripod && &r.scenario == sc)
                 .map(CaseRecord::paper_speed)
                 .collect();
             (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)

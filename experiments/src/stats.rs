@@ -168,7 +168,7 @@ mod tests {
 
     fn record(kind: &str, niches: usize, scenario: &str, speed: f64) -> CaseRecord {
         CaseRecord {
-            kind: kind.into(),
+            kind: serde_json::from_value(serde_json::Value::String(kind.into())).unwrap(),
             map: String::new(),
             niches,
             seed: 1,
@@ -229,22 +229,22 @@ pub struct Comparison {
 /// that the smaller maps adapt to faster gaits), then speed and trials per scenario.
 pub fn compare(
     records: &[crate::adaptation::CaseRecord],
-    quality: &[(usize, gaitmap_common::quality::MapQuality)],
+    quality: &[(usize, gaitmap_common::qd::quality::MapQuality)],
 ) -> Vec<Comparison> {
-    use crate::adaptation::CaseRecord;
-    use gaitmap_common::damage::Scenario;
+    use crate::adaptation::{CaseKind, CaseRecord};
+    use gaitmap_common::hexapod::damage::Scenario;
     let mut sizes: Vec<usize> = records
         .iter()
-        .filter(|r| r.kind == "adapted")
+        .filter(|r| r.kind == CaseKind::Adapted)
         .map(|r| r.niches)
         .chain(quality.iter().map(|q| q.0))
         .collect();
     sizes.sort();
     sizes.dedup();
-    let pooled = |kind: &str, size: usize, scenarios: &[&str], f: fn(&CaseRecord) -> f64| {
+    let pooled = |kind: CaseKind, size: usize, scenarios: &[&str], f: fn(&CaseRecord) -> f64| {
         records
             .iter()
-            .filter(|r| r.kind == kind && (kind == "tripod" || r.niches == size))
+            .filter(|r| r.kind == kind && (kind == CaseKind::Tripod || r.niches == size))
             .filter(|r| scenarios.contains(&r.scenario.as_str()))
             .map(f)
             .collect::<Vec<f64>>()
@@ -261,8 +261,8 @@ pub fn compare(
             group_a: format!("adapted {size}"),
             group_b: "tripod".into(),
             welch: welch(
-                &pooled("adapted", size, &damaged, speed),
-                &pooled("tripod", 0, &damaged, speed),
+                &pooled(CaseKind::Adapted, size, &damaged, speed),
+                &pooled(CaseKind::Tripod, 0, &damaged, speed),
             ),
         });
     }
@@ -284,8 +284,8 @@ pub fn compare(
             });
             let by_size = |scenarios: &[&str], f: fn(&CaseRecord) -> f64| {
                 welch(
-                    &pooled("adapted", a, scenarios, f),
-                    &pooled("adapted", b, scenarios, f),
+                    &pooled(CaseKind::Adapted, a, scenarios, f),
+                    &pooled(CaseKind::Adapted, b, scenarios, f),
                 )
             };
             out.push(Comparison {

@@ -4,9 +4,9 @@
 //! results concurrently. Because insertion waits for whole generations, in the order they were
 //! bred, the archive is a pure function of seed and config, whoever evaluated what.
 
-use gaitmap_common::cvt::Centroids;
-use gaitmap_common::dispatch::{ChunkId, Dispatcher, Lease, Submission};
-use gaitmap_common::engine::Results;
+use crate::dispatch::{ChunkId, Dispatcher, Lease, Submission};
+use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::engine::Results;
 use gaitmap_proto::PROTOCOL_VERSION;
 use std::collections::HashMap;
 use std::sync::{Condvar, Mutex, MutexGuard};
@@ -15,8 +15,11 @@ use std::time::{Duration, Instant};
 /// A worker the coordinator knows.
 #[derive(Clone, Debug)]
 pub struct WorkerRecord {
+    /// The name it joined with, for logs.
     pub name: String,
+    /// Its evaluation threads.
     pub threads: u32,
+    /// Genomes it returned so far.
     pub evaluated: u64,
     /// False from the moment its Attach stream drops until it attaches again: a lease asked for
     /// before the drop (a long poll of a process that died) must not take chunks.
@@ -28,11 +31,16 @@ pub struct WorkerRecord {
 pub enum JoinRefusal {
     /// It speaks another version of the evaluation calls (0: a worker from before versioning).
     Protocol {
+        /// This master's version.
         expected: u32,
+        /// The worker's.
         got: u32,
     },
+    /// It simulates with another build (another physics output).
     Fingerprint {
+        /// This master's simulator fingerprint.
         expected: String,
+        /// The worker's.
         got: String,
     },
 }
@@ -76,6 +84,7 @@ pub struct Coordinator {
     epoch: tokio::sync::watch::Sender<u64>,
     /// The fingerprint every worker must report.
     pub fingerprint: String,
+    /// How long a lease lasts without a heartbeat.
     pub lease_time: Duration,
 }
 
@@ -328,13 +337,23 @@ impl Coordinator {
         self.announce();
     }
 
-    /// Waits for the oldest generation in flight to complete and returns its results in genome
-    /// order; None when `stop` is raised first.
-    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<Results> {
+    /// Generations dispatched and not yet taken back.
+    pub fn in_flight(&self) -> usize {
+        self.lock().dispatcher.generations().len()
+    }
+
+    /// The genomes of the generations in flight, oldest first.
+    pub fn genomes_in_flight(&self) -> Vec<Vec<f64>> {
+        self.lock().dispatcher.genomes_in_flight()
+    }
+
+    /// Waits for the oldest generation in flight to complete and returns its genomes and their
+    /// results, both in genome order; None when `stop` is raised first.
+    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(Vec<f64>, Results)> {
         loop {
             let mut s = self.lock();
-            if let Some((_, _, results)) = s.dispatcher.take_complete() {
-                return Some(results);
+            if let Some((_, genomes, results)) = s.dispatcher.take_complete() {
+                return Some((genomes, results));
             }
             if stop() {
                 return None;
@@ -359,7 +378,7 @@ pub fn fair_share(outstanding: usize, held: usize, workers: usize) -> usize {
 /// and places its results in their niches itself.
 pub fn local_worker(
     coordinator: &Coordinator,
-    evaluator: &(dyn gaitmap_common::engine::Evaluator + Send),
+    evaluator: &(dyn gaitmap_common::qd::engine::Evaluator + Send),
     centroids: &Centroids,
     name: &str,
 ) {
@@ -486,7 +505,12 @@ mod tests {
         );
         assert_eq!(outcomes[3], Submission::Late);
         assert_eq!(c.rejected(), 1);
-        let results = c.next_complete(&|| false).unwrap();
+        let (genomes, results) = c.next_complete(&|| false).unwrap();
+        assert_eq!(
+            genomes,
+            vec![0.5; 20 * 2],
+            "the generation's genomes come back with it"
+        );
         assert_eq!(results.performance.len(), 20);
     }
 }

@@ -1,12 +1,17 @@
 //! The gaitmap gRPC contract: generated messages, clients and servers of the evaluation and
-//! archive services (see `gaitmap.proto` for what each call means), and how a client reaches a
-//! master (plain or TLS with a pinned CA).
+//! archive services (see `gaitmap.proto` for what each call means), the bearer token, and how a
+//! client reaches a master (plain or TLS with a pinned CA). It knows nothing of robots or maps,
+//! so building it never builds the physics.
+
+#![warn(missing_docs)]
 
 #[allow(clippy::all, missing_docs)]
 mod generated {
     tonic::include_proto!("gaitmap.v1");
 }
 pub use generated::*;
+
+pub mod token;
 
 /// The version of the evaluation calls this build speaks (`JoinRequest.protocol`). Raise it with
 /// any change an older worker or master would misread; 0 on the wire means version 1, which
@@ -16,11 +21,54 @@ pub const PROTOCOL_VERSION: u32 = 2;
 use tonic::metadata::{Ascii, MetadataValue};
 use tonic::transport::{Certificate, ClientTlsConfig, Endpoint};
 
+/// Why a client cannot reach a master.
+#[derive(Debug, thiserror::Error)]
+pub enum AccessError {
+    /// The token could not be read.
+    #[error(transparent)]
+    Token(#[from] token::TokenError),
+    /// The CA certificate file cannot be read.
+    #[error("cannot read the CA certificate {path}: {source}")]
+    CaUnreadable {
+        /// The file.
+        path: String,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The token holds characters a header cannot carry.
+    #[error("the token is not a valid header value")]
+    HeaderValue,
+    /// The address does not parse.
+    #[error("{0:?} is not a master address (e.g. http://host:50051)")]
+    Address(String),
+    /// TLS was asked for without a CA, or a CA was given for a plain address.
+    #[error("{0}")]
+    TlsMismatch(String),
+    /// The TLS settings were refused.
+    #[error("the TLS settings for {url} are not usable: {source}")]
+    Tls {
+        /// The master's address.
+        url: String,
+        /// What the TLS layer said.
+        source: tonic::transport::Error,
+    },
+    /// The connection failed.
+    #[error("cannot reach the master at {url}: {source}")]
+    Unreachable {
+        /// The master's address.
+        url: String,
+        /// What the transport said.
+        source: tonic::transport::Error,
+    },
+}
+
 /// What a client needs to reach a master: the bearer token (from `GAITMAP_TOKEN` or a file) and
 /// the pinned CA certificate for `https://` addresses.
 #[derive(Clone, Debug, Default)]
 pub struct ClientAccess {
+    /// What goes in every call's `authorization` header.
     pub token: BearerToken,
+    /// The CA certificate (PEM) that signed the master's, for `https://`.
     pub ca_pem: Option<Vec<u8>>,
 }
 
@@ -29,15 +77,19 @@ impl ClientAccess {
     pub fn load(
         token_file: Option<&std::path::Path>,
         tls_ca: Option<&std::path::Path>,
-    ) -> Result<ClientAccess, String> {
-        let token = gaitmap_common::token::Token::load(token_file)?;
-        let ca_pem =
-            match tls_ca {
-                Some(path) => Some(std::fs::read(path).map_err(|e| {
-                    format!("cannot read the CA certificate {}: {e}", path.display())
-                })?),
-                None => None,
-            };
+    ) -> Result<ClientAccess, AccessError> {
+        let token = token::Token::load(token_file)?;
+        let ca_pem = match tls_ca {
+            Some(path) => {
+                Some(
+                    std::fs::read(path).map_err(|source| AccessError::CaUnreadable {
+                        path: path.display().to_string(),
+                        source,
+                    })?,
+                )
+            }
+            None => None,
+        };
         Ok(ClientAccess {
             token: BearerToken::new(token.map(|t| t.header()))?,
             ca_pem,
@@ -45,7 +97,7 @@ impl ClientAccess {
     }
 
     /// The endpoint of the master at `url` with this access's TLS settings.
-    pub fn endpoint(&self, url: &str) -> Result<Endpoint, String> {
+    pub fn endpoint(&self, url: &str) -> Result<Endpoint, AccessError> {
         endpoint(url, self.ca_pem.clone())
     }
 
@@ -57,13 +109,16 @@ impl ClientAccess {
         archive_client::ArchiveClient<
             tonic::service::interceptor::InterceptedService<tonic::transport::Channel, BearerToken>,
         >,
-        String,
+        AccessError,
     > {
-        let channel = self
-            .endpoint(url)?
-            .connect()
-            .await
-            .map_err(|e| format!("cannot reach the master at {url}: {e}"))?;
+        let channel =
+            self.endpoint(url)?
+                .connect()
+                .await
+                .map_err(|source| AccessError::Unreachable {
+                    url: url.to_string(),
+                    source,
+                })?;
         Ok(
             archive_client::ArchiveClient::with_interceptor(channel, self.token.clone())
                 .max_decoding_message_size(16 * 1024 * 1024),
@@ -78,13 +133,13 @@ pub struct BearerToken(Option<MetadataValue<Ascii>>);
 
 impl BearerToken {
     /// The interceptor for `header` (as `Token::header` gives it).
-    pub fn new(header: Option<String>) -> Result<BearerToken, String> {
+    pub fn new(header: Option<String>) -> Result<BearerToken, AccessError> {
         match header {
             None => Ok(BearerToken(None)),
             Some(h) => h
                 .parse()
                 .map(|v| BearerToken(Some(v)))
-                .map_err(|_| "the token is not a valid header value".to_string()),
+                .map_err(|_| AccessError::HeaderValue),
         }
     }
 }
@@ -105,18 +160,23 @@ impl tonic::service::Interceptor for BearerToken {
 
 /// The endpoint of a master at `url`: `http://host:port`, or `https://host:port` with the PEM
 /// certificate of the CA that signed the master's certificate.
-pub fn endpoint(url: &str, ca_pem: Option<Vec<u8>>) -> Result<Endpoint, String> {
+pub fn endpoint(url: &str, ca_pem: Option<Vec<u8>>) -> Result<Endpoint, AccessError> {
     let endpoint = Endpoint::from_shared(url.to_string())
-        .map_err(|_| format!("{url:?} is not a master address (e.g. http://host:50051)"))?
+        .map_err(|_| AccessError::Address(url.to_string()))?
         .tcp_nodelay(true);
     match (url.starts_with("https://"), ca_pem) {
         (true, Some(pem)) => endpoint
             .tls_config(ClientTlsConfig::new().ca_certificate(Certificate::from_pem(pem)))
-            .map_err(|e| format!("the TLS settings for {url} are not usable: {e}")),
-        (true, None) => Err(format!(
+            .map_err(|source| AccessError::Tls {
+                url: url.to_string(),
+                source,
+            }),
+        (true, None) => Err(AccessError::TlsMismatch(format!(
             "{url} uses TLS: give the CA certificate that signed the master's with --tls-ca"
-        )),
-        (false, Some(_)) => Err(format!("--tls-ca was given but {url} is not https://")),
+        ))),
+        (false, Some(_)) => Err(AccessError::TlsMismatch(format!(
+            "--tls-ca was given but {url} is not https://"
+        ))),
         (false, None) => Ok(endpoint),
     }
 }

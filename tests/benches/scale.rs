@@ -10,7 +10,7 @@
 //! Options after `--`: `--workers N` (default 1000), `--ms-per-genome M` (default 20),
 //! `--budget E` (default 1,000,000).
 
-use gaitmap_common::tasks::Task;
+use gaitmap_common::qd::evaluators::Task;
 use gaitmap_e2e::{http_get, process_figures, scratch, BenchMaster};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;

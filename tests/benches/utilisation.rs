@@ -8,7 +8,7 @@
 //! Run: `cargo bench -p gaitmap-e2e --bench utilisation` (after `cargo build --release
 //! --workspace`).
 
-use gaitmap_common::tasks::Task;
+use gaitmap_common::qd::evaluators::Task;
 use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;

@@ -3,9 +3,9 @@
 //! damaged robot walk unlike the reference fails CI.
 
 use super::*;
-use crate::damage::{FailedLegs, Scenario};
-use crate::gaits::ReferenceGait;
-use crate::parallel::map_on_cores;
+use crate::hexapod::damage::{FailedLegs, Scenario};
+use crate::hexapod::gaits::ReferenceGait;
+use crate::util::parallel::map_on_cores;
 
 /// The reference simulator's tripod speeds, m/s (5 s), by failed legs. Produced by
 /// `python3 tools/reference/hexapod_reference.py --all-damage` (PyBullet 3.2.7, the paper's

@@ -3,8 +3,8 @@
 //! refuse one whose build or platform would silently change a map.
 
 use super::{Mode, SimSettings, Simulator};
-use crate::gaits::ReferenceGait;
-use crate::hash::Fnv1a;
+use crate::hexapod::gaits::ReferenceGait;
+use crate::util::hash::Fnv1a;
 use std::fmt;
 
 /// The rapier3d version the workspace pins (checked against Cargo.toml by a test).

@@ -5,21 +5,20 @@
 //! Two modes: map building (an intact robot; any robot-robot contact or body-ground contact ends
 //! the run with zero performance) and damaged (failed legs locked out of the way, no early end).
 
-mod fingerprint;
-pub mod trace;
-mod world;
-pub use fingerprint::{Fingerprint, RAPIER_VERSION};
 #[cfg(test)]
 mod fidelity;
+pub mod fingerprint;
 #[cfg(test)]
 mod tests;
+pub mod trace;
+mod world;
 
 pub use world::Part;
 use world::World;
 
-use crate::controller::{GaitController, Infeasible, SAMPLES_PER_CYCLE};
-use crate::genome::Genome;
-use crate::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
+use crate::hexapod::controller::{GaitController, Infeasible, SAMPLES_PER_CYCLE};
+use crate::hexapod::genome::Genome;
+use crate::hexapod::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use std::fmt;
 
 /// Joint angles a failed leg is locked at: coxa 0, femur +pi/2, tibia -150 deg.
@@ -111,7 +110,10 @@ pub enum Mode {
     /// Intact robot; self-collision or body-ground contact ends the run.
     MapBuilding,
     /// Legs marked `true` (index 0 = leg 1) are locked out of the way; the run never ends early.
-    Damaged { failed: [bool; LEG_COUNT] },
+    Damaged {
+        /// Which legs failed.
+        failed: [bool; LEG_COUNT],
+    },
 }
 
 /// Why an evaluation ended.
@@ -123,14 +125,25 @@ pub enum Termination {
     Infeasible(Infeasible),
     /// Two robot parts touched (map building).
     RobotCollision {
+        /// The physics step, from 0.
         step: usize,
+        /// One part.
         first: Part,
+        /// The other.
         second: Part,
     },
     /// A link other than a tibia touched the ground (map building).
-    BodyGround { step: usize, part: Part },
+    BodyGround {
+        /// The physics step, from 0.
+        step: usize,
+        /// The part that touched.
+        part: Part,
+    },
     /// The physics produced a non-finite state.
-    NonFinite { step: usize },
+    NonFinite {
+        /// The physics step, from 0.
+        step: usize,
+    },
 }
 
 impl Termination {
@@ -176,21 +189,27 @@ pub struct Evaluation {
     pub performance: f64,
     /// Share of steps each foot touched the ground (zeros unless completed).
     pub descriptor: [f64; LEG_COUNT],
+    /// How the run ended.
     pub termination: Termination,
 }
 
 /// Everything observed at one physics step, for traces.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepRecord {
+    /// The physics step, from 0.
     pub step: usize,
+    /// Simulated time, s.
     pub time: f64,
     /// Base position (x, y, z), m.
     pub position: [f64; 3],
     /// Base orientation as roll, pitch, yaw, rad: the rotation is yaw about world z, then pitch
     /// about y, then roll about x (R = Rz Ry Rx, PyBullet's convention), so yaw is the heading.
     pub orientation: [f64; 3],
+    /// Joint angles by leg and joint, rad.
     pub joints: [[f64; JOINTS_PER_LEG]; LEG_COUNT],
+    /// What the servos were told, rad.
     pub targets: [[f64; JOINTS_PER_LEG]; LEG_COUNT],
+    /// Which feet touched the ground.
     pub feet: [bool; LEG_COUNT],
 }
 
@@ -199,6 +218,7 @@ pub struct StepRecord {
 pub struct Simulator {
     model: RobotModel,
     controller: GaitController,
+    /// The physics settings every evaluation uses.
     pub settings: SimSettings,
 }
 
@@ -222,7 +242,7 @@ impl Simulator {
     /// An adaptation trial: the performance of `genes` on the robot with `failed` legs (the
     /// damaged-robot evaluation, never stopped early). Genes that are not a valid genome, or an
     /// infeasible gait, walk nowhere: 0.
-    pub fn trial(&self, genes: &[f64], failed: &crate::damage::FailedLegs) -> f64 {
+    pub fn trial(&self, genes: &[f64], failed: &crate::hexapod::damage::FailedLegs) -> f64 {
         Genome::new(genes).map_or(0.0, |genome| {
             self.evaluate(&genome, Mode::Damaged { failed: failed.0 })
                 .performance

@@ -1,9 +1,9 @@
 //! Fidelity and behaviour tests of the simulated robot against the reference simulator's numbers.
 
 use super::*;
-use crate::damage::FailedLegs;
-use crate::gaits::ReferenceGait;
-use crate::genome::GaitParams;
+use crate::hexapod::damage::FailedLegs;
+use crate::hexapod::gaits::ReferenceGait;
+use crate::hexapod::genome::GaitParams;
 
 fn simulator(duration: f64) -> Simulator {
     Simulator::new(SimSettings {

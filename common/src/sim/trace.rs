@@ -2,7 +2,7 @@
 //! targets, and foot contacts.
 
 use super::StepRecord;
-use crate::robot::{JointKind, LEG_COUNT};
+use crate::hexapod::robot::{JointKind, LEG_COUNT};
 use std::io::{self, Write};
 
 /// Writes the CSV header of a trace.

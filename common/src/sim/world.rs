@@ -3,7 +3,7 @@
 //! A world is built per evaluation and owns nothing that outlives it.
 
 use super::SimSettings;
-use crate::robot::{JointKind, JointLimits, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
+use crate::hexapod::robot::{JointKind, JointLimits, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::path::Path;
@@ -11,11 +11,15 @@ use std::path::Path;
 /// What a collider belongs to, for contact classification.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Part {
+    /// The ground plane.
     Ground,
+    /// The robot's body.
     Base,
     /// A leg link: leg number 1..=6 and which link.
     Leg {
+        /// The leg, 1..=6.
         leg: usize,
+        /// The link, named after the joint that moves it.
         link: JointKind,
     },
 }

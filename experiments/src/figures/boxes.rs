@@ -2,7 +2,7 @@
 //! beyond as circles) of values per category and group (map size), side by side, with optional
 //! markers per category (the tripod's mean speed).
 
-use super::{drawing, padded_range, Figure, FONT, PALETTE};
+use super::canvas::{drawing, padded_range, DrawingError, Figure, FONT, PALETTE};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -39,7 +39,7 @@ impl Figure for BoxesFigure {
         (per * self.panels.len() as u32, 520)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingError> {
         root.fill(&WHITE).map_err(drawing)?;
         let (title, body) = root.split_vertically(40);
         title.titled(&self.title, (FONT, 22)).map_err(drawing)?;
@@ -100,7 +100,7 @@ impl BoxStats {
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &BoxPanel,
-) -> Result<(), String> {
+) -> Result<(), DrawingError> {
     let n = panel.categories.len().max(1);
     let all = panel
         .groups
@@ -192,7 +192,7 @@ fn draw_panel<DB: DrawingBackend>(
             .label(label)
             .legend(|(x, y)| Cross::new((x + 7, y), 6, RED.stroke_width(3)));
     }
-    super::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    super::canvas::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 

@@ -1,8 +1,8 @@
 //! One gait's behaviour in the simulator: the gait diagram (when each foot touches the ground)
 //! and the path of the body seen from above.
 
-use super::{drawing, padded_range, Figure, FONT, PALETTE};
-use gaitmap_common::robot::LEG_COUNT;
+use super::canvas::{drawing, padded_range, DrawingError, Figure, FONT, PALETTE};
+use gaitmap_common::hexapod::robot::LEG_COUNT;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -27,7 +27,7 @@ impl Figure for GaitDiagram {
         (1100, 420)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingError> {
         root.fill(&WHITE).map_err(drawing)?;
         let t_end = self.contacts.len() as f64 * self.dt;
         let mut chart = ChartBuilder::on(root)
@@ -98,7 +98,7 @@ impl Figure for PathFigure {
         (800, 650)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingError> {
         root.fill(&WHITE).map_err(drawing)?;
         let x = padded_range(self.path.iter().map(|p| p.0));
         let y = padded_range(self.path.iter().map(|p| p.1));
@@ -145,7 +145,7 @@ impl Figure for PathFigure {
                 .label("end")
                 .legend(|(x, y)| Circle::new((x + 8, y), 5, RED.filled()));
         }
-        super::legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        super::canvas::legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         Ok(())
     }
 }

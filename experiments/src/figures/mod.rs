@@ -3,110 +3,11 @@
 //! without fonts.
 
 mod boxes;
+mod canvas;
 mod gait;
 mod progress;
 
 pub use boxes::{BoxGroup, BoxPanel, BoxesFigure};
+pub use canvas::{drawing, legend, padded_range, save, DrawingError, Figure, FONT, PALETTE};
 pub use gait::{GaitDiagram, PathFigure};
 pub use progress::{ProgressFigure, SizeSeries};
-
-use anyhow::{Context, Result};
-use plotters::coord::Shift;
-use plotters::prelude::*;
-use std::path::{Path, PathBuf};
-
-/// The family every figure's text uses.
-pub const FONT: &str = "sans-serif";
-
-/// Colours per map size (or series), in order.
-pub const PALETTE: [RGBColor; 4] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-];
-
-/// A figure drawn onto any plotters backend.
-pub trait Figure {
-    /// Pixels (PNG) or points (SVG).
-    fn size(&self) -> (u32, u32);
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
-}
-
-/// Turns any drawing error into a message.
-pub fn drawing<E: std::fmt::Display>(e: E) -> String {
-    format!("drawing failed: {e}")
-}
-
-fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // The embedded font always parses; a failure would leave only the SVG text readable.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-        let _ = plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
-    });
-}
-
-/// Writes `stem.png` and `stem.svg` (each first under a temporary name, then renamed).
-pub fn save(figure: &impl Figure, stem: &Path) -> Result<Vec<PathBuf>> {
-    register_font();
-    if let Some(dir) = stem.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let png = stem.with_extension("png");
-    let partial = stem.with_extension("partial.png");
-    {
-        let root = BitMapBackend::new(&partial, figure.size()).into_drawing_area();
-        figure.draw(&root).map_err(anyhow::Error::msg)?;
-        root.present()
-            .map_err(drawing)
-            .map_err(anyhow::Error::msg)?;
-    }
-    std::fs::rename(&partial, &png).with_context(|| format!("cannot write {}", png.display()))?;
-    let svg = stem.with_extension("svg");
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
-        figure.draw(&root).map_err(anyhow::Error::msg)?;
-        root.present()
-            .map_err(drawing)
-            .map_err(anyhow::Error::msg)?;
-    }
-    gaitmap_common::files::write_atomic(&svg, text.as_bytes())
-        .with_context(|| format!("cannot write {}", svg.display()))?;
-    Ok(vec![png, svg])
-}
-
-/// Draws a chart's legend (its labelled series) in the figures' common style.
-pub fn legend<'a, DB, CT>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    CT: plotters::coord::CoordTranslate,
-{
-    chart
-        .configure_series_labels()
-        .position(position)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()
-        .map_err(drawing)
-}
-
-/// The range of `values` with margins, never empty.
-pub fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return 0.0..1.0;
-    }
-    // More room above, where the legends go.
-    let pad = ((hi - lo) * 0.08).max(1e-3);
-    (lo - pad)..(hi + 2.5 * pad)
-}

@@ -1,8 +1,8 @@
 //! Progress over evaluations: max speed, mean speed and coverage, with the mean over a size's
 //! maps as a line and their min-max as a band, one colour per size.
 
-use super::{drawing, padded_range, Figure, FONT, PALETTE};
-use gaitmap_common::quality::LogEntry;
+use super::canvas::{drawing, padded_range, DrawingError, Figure, FONT, PALETTE};
+use gaitmap_common::qd::quality::LogEntry;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -40,7 +40,7 @@ impl Figure for ProgressFigure {
         (1500, 480)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingError> {
         root.fill(&WHITE).map_err(drawing)?;
         let (title, body) = root.split_vertically(40);
         title
@@ -129,7 +129,7 @@ impl Figure for ProgressFigure {
                         PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
                     });
             }
-            super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+            super::canvas::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         Ok(())
     }

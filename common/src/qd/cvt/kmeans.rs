@@ -1,0 +1,529 @@
+//! Centroidal Voronoi tessellation by k-means: k-means++ seeding and Lloyd iterations over
+//! uniform samples of [0, 1]^dim, seeded, on all cores, with results independent of the number
+//! of threads (partial sums are merged in a fixed chunk order).
+//!
+//! Seeding uses the triangle inequality to touch only the clusters a new centre can steal from,
+//! and a Fenwick tree to draw the next centre in O(log N); Lloyd iterations keep Hamerly-style
+//! distance bounds so that points far from any boundary are not searched again.
+
+use super::kdtree::{squared_distance, KdTree};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// What to compute: k centroids in [0, 1]^dim from `samples` uniform points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct CvtParams {
+    /// Centroids (niches).
+    pub k: usize,
+    /// Dimension of the space.
+    pub dim: usize,
+    /// Uniform samples the centroids are fitted to.
+    pub samples: usize,
+    /// Seed of the samples and the seeding.
+    pub seed: u64,
+}
+
+/// Where the computation is, for progress bars.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CvtProgress {
+    /// `done` of `k` centres seeded.
+    Seeding {
+        /// Centres chosen so far.
+        done: usize,
+        /// Centres to choose.
+        k: usize,
+    },
+    /// Lloyd iteration `iteration` finished with this summed squared centre shift.
+    Iteration {
+        /// The iteration, from 1.
+        iteration: usize,
+        /// Summed squared shift of the centres in it.
+        shift: f64,
+        /// The shift below which the iterations stop.
+        tolerance: f64,
+    },
+}
+
+/// Lloyd iterations stop after this many (scikit-learn's default).
+pub const MAX_ITERATIONS: usize = 300;
+/// Relative tolerance on the summed squared centre shift (scikit-learn's default).
+pub const RELATIVE_TOLERANCE: f64 = 1e-4;
+const CHUNK: usize = 1 << 14;
+
+/// Computes the centroids (a flat array of k * dim values).
+pub fn compute(
+    params: CvtParams,
+    threads: usize,
+    progress: &mut dyn FnMut(CvtProgress),
+) -> Vec<f64> {
+    let CvtParams {
+        k,
+        dim,
+        samples,
+        seed,
+    } = params;
+    assert!(
+        k >= 1 && dim >= 1 && samples >= k,
+        "need 1 <= k <= samples and dim >= 1"
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let points: Vec<f64> = (0..samples * dim).map(|_| rng.random::<f64>()).collect();
+    let mut centres = seed_plus_plus(&points, dim, k, &mut rng, progress);
+    let tolerance = RELATIVE_TOLERANCE * mean_variance(&points, dim);
+    // The Lloyd iterations read the samples chunk by chunk, regenerated: 48 MB fewer held at
+    // 1,000,000 samples, for a few milliseconds per iteration.
+    drop(points);
+    let source = Samples { seed, samples, dim };
+    lloyd(&source, &mut centres, tolerance, threads.max(1), progress);
+    centres
+}
+
+/// The uniform samples of a CVT: the first `samples * dim` draws of the seeded generator, so any
+/// chunk of them can be generated again from the position where it starts in the stream.
+struct Samples {
+    seed: u64,
+    samples: usize,
+    dim: usize,
+}
+
+impl Samples {
+    /// Chunk `c` (samples `c * CHUNK` on, at most CHUNK of them) into `out`.
+    fn chunk(&self, c: usize, out: &mut Vec<f64>) {
+        let start = c * CHUNK;
+        let end = ((c + 1) * CHUNK).min(self.samples);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        // Each f64 takes one 64-bit draw, two 32-bit words of the stream.
+        rng.set_word_pos(2 * (start * self.dim) as u128);
+        out.clear();
+        out.extend((0..(end - start) * self.dim).map(|_| rng.random::<f64>()));
+    }
+}
+
+/// Mean squared distance from `samples` fresh uniform points (seeded) to their nearest centroid.
+pub fn inertia(centroids: &KdTree, dim: usize, samples: usize, seed: u64) -> f64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut total = 0.0;
+    let mut q = vec![0.0; dim];
+    for _ in 0..samples {
+        q.iter_mut().for_each(|v| *v = rng.random());
+        total += centroids.nearest(&q).1;
+    }
+    total / samples as f64
+}
+
+/// k-means++: each new centre is a sample drawn with probability proportional to its squared
+/// distance to the nearest centre so far.
+fn seed_plus_plus(
+    points: &[f64],
+    dim: usize,
+    k: usize,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(CvtProgress),
+) -> Vec<f64> {
+    let n = points.len() / dim;
+    let point = |i: usize| &points[i * dim..(i + 1) * dim];
+    let first = rng.random_range(0..n);
+    let mut centres: Vec<f64> = point(first).to_vec();
+    let mut nearest: Vec<f64> = (0..n)
+        .map(|i| squared_distance(point(i), point(first)))
+        .collect();
+    let mut weights = Fenwick::new(&nearest);
+    let mut members: Vec<Vec<u32>> = vec![(0..n as u32).collect()];
+    let mut radius: Vec<f64> = vec![nearest.iter().copied().fold(0.0, f64::max)];
+    for c in 1..k {
+        let total = weights.total();
+        let chosen = if total > 0.0 {
+            weights.find(rng.random::<f64>() * total)
+        } else {
+            rng.random_range(0..n)
+        };
+        let centre = point(chosen).to_vec();
+        let mut stolen = Vec::new();
+        for j in 0..c {
+            // A point x of cluster j can only move if d(x, new) < d(x, c_j) <= r_j, which needs
+            // d(c_j, new) < 2 r_j.
+            let gap = squared_distance(&centres[j * dim..(j + 1) * dim], &centre);
+            if gap >= 4.0 * radius[j] {
+                continue;
+            }
+            let mut new_radius = 0.0f64;
+            members[j].retain(|&i| {
+                let i = i as usize;
+                let d = squared_distance(point(i), &centre);
+                if d < nearest[i] {
+                    weights.add(i, d - nearest[i]);
+                    nearest[i] = d;
+                    stolen.push(i as u32);
+                    false
+                } else {
+                    new_radius = new_radius.max(nearest[i]);
+                    true
+                }
+            });
+            radius[j] = new_radius;
+            // A cluster only shrinks; without this its list keeps the room of its largest size,
+            // and over k steps that adds up to tens of megabytes.
+            if members[j].capacity() > 2 * members[j].len() + 16 {
+                members[j].shrink_to_fit();
+            }
+        }
+        radius.push(
+            stolen
+                .iter()
+                .map(|&i| nearest[i as usize])
+                .fold(0.0, f64::max),
+        );
+        members.push(stolen);
+        centres.extend_from_slice(&centre);
+        if c % 256 == 0 || c + 1 == k {
+            progress(CvtProgress::Seeding { done: c + 1, k });
+        }
+    }
+    centres
+}
+
+/// Per point: assigned centre, upper bound on its distance, lower bound on the second nearest.
+struct Bounds {
+    assigned: Vec<u32>,
+    upper: Vec<f64>,
+    lower: Vec<f64>,
+}
+
+fn lloyd(
+    samples: &Samples,
+    centres: &mut [f64],
+    tolerance: f64,
+    threads: usize,
+    progress: &mut dyn FnMut(CvtProgress),
+) {
+    let (n, dim) = (samples.samples, samples.dim);
+    let k = centres.len() / dim;
+    let mut bounds = Bounds {
+        assigned: vec![0; n],
+        upper: vec![f64::INFINITY; n],
+        lower: vec![0.0; n],
+    };
+    let mut drift = vec![0.0; k];
+    for iteration in 1..=MAX_ITERATIONS {
+        let tree = KdTree::new(centres.to_vec(), dim);
+        let max_drift = drift.iter().copied().fold(0.0, f64::max);
+        let (sums, changed) = assign(samples, &tree, &drift, max_drift, &mut bounds, threads);
+        let mut shift = 0.0;
+        for j in 0..k {
+            let count = sums[j * (dim + 1) + dim];
+            let old = &mut centres[j * dim..(j + 1) * dim];
+            if count == 0.0 {
+                drift[j] = 0.0; // an empty cluster keeps its centre
+                continue;
+            }
+            let mut d2 = 0.0;
+            for (a, v) in old.iter_mut().enumerate() {
+                let new = sums[j * (dim + 1) + a] / count;
+                d2 += (new - *v) * (new - *v);
+                *v = new;
+            }
+            drift[j] = d2.sqrt();
+            shift += d2;
+        }
+        progress(CvtProgress::Iteration {
+            iteration,
+            shift,
+            tolerance,
+        });
+        if (changed == 0 && iteration > 1) || shift <= tolerance {
+            break;
+        }
+    }
+}
+
+/// Assigns every point to its nearest centre (searching only where the bounds cannot decide),
+/// returning per-centre coordinate sums and counts, and how many assignments changed.
+fn assign(
+    samples: &Samples,
+    tree: &KdTree,
+    drift: &[f64],
+    max_drift: f64,
+    bounds: &mut Bounds,
+    threads: usize,
+) -> (Vec<f64>, usize) {
+    let k = tree.len();
+    let dim = samples.dim;
+    let chunks = samples.samples.div_ceil(CHUNK);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    // Chunks' sums are added up in chunk order (so the result does not depend on the number of
+    // threads), each as soon as the ones before it are in: at most `window` chunks' sums (k *
+    // (dim + 1) values each, 2.2 MB at k = 40,000) are held at once instead of all of them.
+    let window = 2 * threads.max(1);
+    let merge = std::sync::Mutex::new(Merge {
+        next: 0,
+        waiting: std::collections::BTreeMap::new(),
+        total: vec![0.0; k * (dim + 1)],
+        changed: 0,
+    });
+    let room = std::sync::Condvar::new();
+    let lock = || merge.lock().unwrap_or_else(|p| p.into_inner());
+    let bound_chunks: Vec<std::sync::Mutex<(&mut [u32], &mut [f64], &mut [f64])>> = bounds
+        .assigned
+        .chunks_mut(CHUNK)
+        .zip(bounds.upper.chunks_mut(CHUNK))
+        .zip(bounds.lower.chunks_mut(CHUNK))
+        .map(|((a, u), l)| std::sync::Mutex::new((a, u, l)))
+        .collect();
+    std::thread::scope(|scope| {
+        for _ in 0..threads.min(chunks) {
+            scope.spawn(|| loop {
+                let c = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if c >= chunks {
+                    break;
+                }
+                // The chunk `next` is being computed by another thread, so this wait ends.
+                let mut m = lock();
+                while c >= m.next + window {
+                    m = room.wait(m).unwrap_or_else(|p| p.into_inner());
+                }
+                drop(m);
+                let mut guard = bound_chunks[c].lock().expect("chunk lock");
+                let (assigned, upper, lower) = &mut *guard;
+                let mut points = Vec::with_capacity(CHUNK * dim);
+                samples.chunk(c, &mut points);
+                let mut sums = vec![0.0; k * (dim + 1)];
+                let mut changed = 0;
+                for local in 0..assigned.len() {
+                    let x = &points[local * dim..(local + 1) * dim];
+                    let a = assigned[local] as usize;
+                    upper[local] += drift[a];
+                    lower[local] -= max_drift;
+                    if upper[local] > lower[local] {
+                        upper[local] = squared_distance(x, tree.point(a)).sqrt();
+                        if upper[local] > lower[local] {
+                            let (best, d1, d2) = tree.nearest_two(x);
+                            if best != a {
+                                changed += 1;
+                            }
+                            assigned[local] = best as u32;
+                            upper[local] = d1.sqrt();
+                            lower[local] = d2.sqrt();
+                        }
+                    }
+                    let a = assigned[local] as usize;
+                    let s = &mut sums[a * (dim + 1)..(a + 1) * (dim + 1)];
+                    for (acc, v) in s.iter_mut().zip(x) {
+                        *acc += v;
+                    }
+                    s[dim] += 1.0;
+                }
+                let mut guard = lock();
+                let m = &mut *guard;
+                m.waiting.insert(c, (sums, changed));
+                while let Some((sums, changed)) = m.waiting.remove(&m.next) {
+                    m.total.iter_mut().zip(&sums).for_each(|(t, s)| *t += s);
+                    m.changed += changed;
+                    m.next += 1;
+                }
+                drop(guard);
+                room.notify_all();
+            });
+        }
+    });
+    let m = merge.into_inner().unwrap_or_else(|p| p.into_inner());
+    debug_assert_eq!(m.next, chunks, "every chunk was added");
+    (m.total, m.changed)
+}
+
+/// Chunks' sums waiting to be added in order, and the total so far.
+struct Merge {
+    /// The next chunk to add.
+    next: usize,
+    waiting: std::collections::BTreeMap<usize, (Vec<f64>, usize)>,
+    total: Vec<f64>,
+    changed: usize,
+}
+
+/// Mean over dimensions of the samples' variance (scikit-learn scales its tolerance by it).
+fn mean_variance(points: &[f64], dim: usize) -> f64 {
+    let n = (points.len() / dim) as f64;
+    (0..dim)
+        .map(|a| {
+            let mean = points.iter().skip(a).step_by(dim).sum::<f64>() / n;
+            points
+                .iter()
+                .skip(a)
+                .step_by(dim)
+                .map(|v| (v - mean) * (v - mean))
+                .sum::<f64>()
+                / n
+        })
+        .sum::<f64>()
+        / dim as f64
+}
+
+/// A Fenwick (binary indexed) tree of non-negative weights: prefix sums and weighted draws.
+struct Fenwick {
+    tree: Vec<f64>,
+}
+
+impl Fenwick {
+    fn new(weights: &[f64]) -> Fenwick {
+        let n = weights.len();
+        let mut tree = vec![0.0; n + 1];
+        tree[1..].copy_from_slice(weights);
+        for i in 1..=n {
+            let j = i + (i & i.wrapping_neg());
+            if j <= n {
+                let v = tree[i];
+                tree[j] += v;
+            }
+        }
+        Fenwick { tree }
+    }
+
+    fn add(&mut self, i: usize, delta: f64) {
+        let mut j = i + 1;
+        while j < self.tree.len() {
+            self.tree[j] += delta;
+            j += j & j.wrapping_neg();
+        }
+    }
+
+    fn total(&self) -> f64 {
+        let mut j = self.tree.len() - 1;
+        let mut sum = 0.0;
+        while j > 0 {
+            sum += self.tree[j];
+            j -= j & j.wrapping_neg();
+        }
+        sum
+    }
+
+    /// The index whose cumulative weight range contains `target`.
+    fn find(&self, mut target: f64) -> usize {
+        let n = self.tree.len() - 1;
+        let mut pos = 0;
+        let mut step = n.next_power_of_two();
+        while step > 0 {
+            let next = pos + step;
+            if next <= n && self.tree[next] <= target {
+                target -= self.tree[next];
+                pos = next;
+            }
+            step >>= 1;
+        }
+        pos.min(n - 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fenwick_draws_in_proportion_to_weight() {
+        let weights = [0.0, 1.0, 0.0, 3.0, 0.5, 0.0, 2.0];
+        let f = Fenwick::new(&weights);
+        assert!((f.total() - 6.5).abs() < 1e-12);
+        assert_eq!(f.find(0.0), 1);
+        assert_eq!(f.find(0.99), 1);
+        assert_eq!(f.find(1.0), 3);
+        assert_eq!(f.find(4.2), 4);
+        assert_eq!(f.find(6.4), 6);
+        let mut f = f;
+        f.add(3, -3.0);
+        assert_eq!(f.find(1.2), 4);
+    }
+
+    #[test]
+    fn same_seed_same_centroids_whatever_the_threads() {
+        let params = CvtParams {
+            k: 50,
+            dim: 3,
+            samples: 40_000,
+            seed: 9,
+        };
+        let one = compute(params, 1, &mut |_| {});
+        let two = compute(params, 2, &mut |_| {});
+        assert_eq!(one, two);
+        let other = compute(CvtParams { seed: 10, ..params }, 2, &mut |_| {});
+        assert_ne!(one, other);
+        assert!(one.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+
+    #[test]
+    fn the_centroids_are_the_ones_earlier_versions_computed() {
+        // Cached centroid files are named by their parameters only, so a change of algorithm
+        // that moves any value would silently mix two CVTs. 100,000 samples are 7 chunks, more
+        // than the sums held at once on 1 or 2 threads. The value was computed before the sums
+        // were merged as they arrive.
+        let params = CvtParams {
+            k: 300,
+            dim: 6,
+            samples: 100_000,
+            seed: 7,
+        };
+        for threads in [1, 3] {
+            let c = compute(params, threads, &mut |_| {});
+            let bytes: Vec<u8> = c.iter().flat_map(|v| v.to_bits().to_le_bytes()).collect();
+            assert_eq!(
+                crate::util::hash::Fnv1a::of(&bytes),
+                0x744d_c959_a71a_a6e4,
+                "{threads} threads"
+            );
+        }
+    }
+
+    #[test]
+    fn lloyd_lowers_the_inertia_of_the_seeding() {
+        let params = CvtParams {
+            k: 64,
+            dim: 2,
+            samples: 20_000,
+            seed: 1,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        let points: Vec<f64> = (0..params.samples * 2)
+            .map(|_| rng.random::<f64>())
+            .collect();
+        let seeded = seed_plus_plus(&points, 2, params.k, &mut rng, &mut |_| {});
+        let final_ = compute(params, 2, &mut |_| {});
+        let before = inertia(&KdTree::new(seeded, 2), 2, 20_000, 77);
+        let after = inertia(&KdTree::new(final_, 2), 2, 20_000, 77);
+        assert!(after < 0.9 * before, "inertia {before} -> {after}");
+        // Hexagonal cells of area 1/64 (the optimal 2-D CVT) have a mean squared distance of
+        // 2 * 5 / (36 sqrt 3) / 64 = 0.0025; allow a little for the square's boundary.
+        assert!(after < 0.0030, "inertia {after}");
+    }
+
+    #[test]
+    fn bounds_skip_nothing_they_should_not() {
+        // After convergence, every sample is assigned to its true nearest centre.
+        let params = CvtParams {
+            k: 30,
+            dim: 4,
+            samples: 5_000,
+            seed: 4,
+        };
+        let centres = compute(params, 2, &mut |_| {});
+        let tree = KdTree::new(centres.clone(), 4);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let points: Vec<f64> = (0..params.samples * 4)
+            .map(|_| rng.random::<f64>())
+            .collect();
+        // Each centre is the mean of the samples nearest to it (to within the stop tolerance).
+        let mut sums = vec![0.0; 30 * 5];
+        for x in points.chunks(4) {
+            let (j, _) = tree.nearest(x);
+            for a in 0..4 {
+                sums[j * 5 + a] += x[a];
+            }
+            sums[j * 5 + 4] += 1.0;
+        }
+        for j in 0..30 {
+            for a in 0..4 {
+                let mean = sums[j * 5 + a] / sums[j * 5 + 4];
+                assert!(
+                    (mean - centres[j * 4 + a]).abs() < 5e-3,
+                    "centre {j} axis {a}"
+                );
+            }
+        }
+    }
+}

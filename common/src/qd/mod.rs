@@ -1,0 +1,10 @@
+//! Quality diversity: the CVT of the behaviour space, the archive of elites, the variation
+//! operators, the CVT-MAP-Elites engine that breeds and inserts generations, the evaluators it
+//! can drive (the simulator and instant test tasks), and the paper's map-quality metrics.
+
+pub mod archive;
+pub mod cvt;
+pub mod engine;
+pub mod evaluators;
+pub mod quality;
+pub mod variation;

@@ -1,0 +1,305 @@
+//! Variation operators that turn parents into a child genome in [0, 1]^n: bounded SBX (the
+//! paper's operator), Iso+LineDD, and polynomial mutation. Chosen by configuration.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// A variation operator and its parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "operator", rename_all = "kebab-case")]
+pub enum Variation {
+    /// Bounded simulated binary crossover of two parents, applied to every gene, no mutation.
+    Sbx {
+        /// Distribution index: larger keeps children closer to their parents.
+        eta: f64,
+    },
+    /// Gaussian noise plus a step along the line between two parents (Vassiliades & Mouret 2018).
+    IsoLineDd {
+        /// Standard deviation of the isotropic noise.
+        iso_sigma: f64,
+        /// Standard deviation of the step along the parents' line.
+        line_sigma: f64,
+    },
+    /// Bounded polynomial mutation of the first parent.
+    Polynomial {
+        /// Distribution index of the mutation.
+        eta_m: f64,
+    },
+}
+
+impl Default for Variation {
+    /// The paper's operator: SBX with distribution index 10.
+    fn default() -> Variation {
+        Variation::Sbx { eta: 10.0 }
+    }
+}
+
+impl Variation {
+    /// Iso+LineDD with the usual settings (0.01, 0.2).
+    pub const ISO_LINE_DD: Variation = Variation::IsoLineDd {
+        iso_sigma: 0.01,
+        line_sigma: 0.2,
+    };
+    /// Polynomial mutation with eta_m = 5.
+    pub const POLYNOMIAL: Variation = Variation::Polynomial { eta_m: 5.0 };
+
+    /// Writes the child of `x` and `y` into `child`.
+    pub fn apply(&self, x: &[f64], y: &[f64], child: &mut [f64], rng: &mut impl Rng) {
+        match *self {
+            Variation::Sbx { eta } => sbx(x, y, eta, child, rng),
+            Variation::IsoLineDd {
+                iso_sigma,
+                line_sigma,
+            } => {
+                let line = line_sigma * standard_normal(rng);
+                for i in 0..x.len() {
+                    let iso = iso_sigma * standard_normal(rng);
+                    child[i] = (x[i] + iso + line * (y[i] - x[i])).clamp(0.0, 1.0);
+                }
+            }
+            Variation::Polynomial { eta_m } => {
+                let power = 1.0 / (eta_m + 1.0);
+                for i in 0..x.len() {
+                    let r: f64 = rng.random();
+                    let delta = if r < 0.5 {
+                        (2.0 * r).powf(power) - 1.0
+                    } else {
+                        1.0 - (2.0 * (1.0 - r)).powf(power)
+                    };
+                    child[i] = (x[i] + delta).clamp(0.0, 1.0);
+                }
+            }
+        }
+    }
+}
+
+/// Bounded SBX on [0, 1]: per gene, parents closer than 1e-15 pass gene 1 on; otherwise one
+/// uniform number spreads the two children c1 <= c2 about the parents, each bounded by its side of
+/// the range, and a second picks c2 with probability 0.5 (else c1). Both numbers are drawn for
+/// every gene, so the generator advances the same way whatever the parents.
+///
+/// Written without data-dependent branches (the pick, the parents' order and the side of the
+/// spread distribution are coin flips a processor cannot predict), with the same arithmetic, in
+/// the same order, as the branching form.
+fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
+    let exponent = 1.0 / (eta + 1.0);
+    // beta^-(eta + 1) is an integer power for the usual integer eta.
+    let integral = (eta + 1.0).fract() == 0.0 && eta + 1.0 <= i32::MAX as f64;
+    let decay = |beta: f64| {
+        if integral {
+            powi(beta, -(eta as i32 + 1))
+        } else {
+            beta.powf(-(eta + 1.0))
+        }
+    };
+    for i in 0..x.len() {
+        let u: f64 = rng.random();
+        let pick: f64 = rng.random();
+        if (x[i] - y[i]).abs() <= 1e-15 {
+            child[i] = x[i];
+            continue;
+        }
+        let (lo, hi) = (x[i].min(y[i]), x[i].max(y[i]));
+        let gap = hi - lo;
+        // Only the child that is picked is computed: c2 (above) with probability 0.5, else c1.
+        let upper = pick <= 0.5;
+        let room = if upper { 1.0 - hi } else { lo };
+        let beta = 1.0 + 2.0 * room / gap;
+        let alpha = 2.0 - decay(beta);
+        let inner = u * alpha;
+        let base = if u <= 1.0 / alpha {
+            inner
+        } else {
+            1.0 / (2.0 - inner)
+        };
+        let spread = base.powf(exponent) * gap;
+        let c = 0.5 * (lo + hi + if upper { spread } else { -spread });
+        child[i] = c.clamp(0.0, 1.0);
+    }
+}
+
+/// `a` to the integer power `n` by repeated squaring, multiplying in the order the compiler's
+/// runtime (`__powidf2`, which `f64::powi` calls) does, so the value is the same, without the
+/// call.
+#[inline]
+fn powi(mut a: f64, n: i32) -> f64 {
+    let mut b = n;
+    let mut r = 1.0;
+    loop {
+        if b & 1 != 0 {
+            r *= a;
+        }
+        b /= 2;
+        if b == 0 {
+            break;
+        }
+        a *= a;
+    }
+    if n < 0 {
+        1.0 / r
+    } else {
+        r
+    }
+}
+
+/// A standard normal draw by the Box-Muller transform (deterministic given the generator).
+pub fn standard_normal(rng: &mut impl Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]: the logarithm stays finite
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    proptest! {
+        #[test]
+        fn every_operator_stays_inside_the_unit_cube(
+            x in prop::array::uniform8(0.0f64..=1.0), y in prop::array::uniform8(0.0f64..=1.0), seed in any::<u64>()
+        ) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for op in [Variation::default(), Variation::ISO_LINE_DD, Variation::POLYNOMIAL] {
+                let mut child = [0.0; 8];
+                op.apply(&x, &y, &mut child, &mut rng);
+                prop_assert!(child.iter().all(|c| (0.0..=1.0).contains(c)), "{:?}: {:?}", op, child);
+            }
+        }
+    }
+
+    #[test]
+    fn powi_gives_what_f64_powi_gives() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..10_000 {
+            let a = 1.0 + 40.0 * rng.random::<f64>();
+            for n in [-21, -11, -6, -1, 0, 1, 2, 7, 11] {
+                assert_eq!(powi(a, n).to_bits(), a.powi(n).to_bits(), "{a}^{n}");
+            }
+        }
+    }
+
+    /// SBX as the operator is usually written (both children, then a pick), with f64::powi.
+    fn textbook_sbx(x: &[f64], y: &[f64], eta: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        let spread = |u: f64, beta: f64| {
+            let alpha = 2.0 - beta.powi(-(eta as i32 + 1));
+            if u <= 1.0 / alpha {
+                (u * alpha).powf(1.0 / (eta + 1.0))
+            } else {
+                (1.0 / (2.0 - u * alpha)).powf(1.0 / (eta + 1.0))
+            }
+        };
+        x.iter()
+            .zip(y)
+            .map(|(&a, &b)| {
+                let (u, pick): (f64, f64) = (rng.random(), rng.random());
+                if (a - b).abs() <= 1e-15 {
+                    return a;
+                }
+                let (x1, x2) = if a < b { (a, b) } else { (b, a) };
+                let c1 = 0.5 * (x1 + x2 - spread(u, 1.0 + 2.0 * x1 / (x2 - x1)) * (x2 - x1));
+                let c2 =
+                    0.5 * (x1 + x2 + spread(u, 1.0 + 2.0 * (1.0 - x2) / (x2 - x1)) * (x2 - x1));
+                if pick <= 0.5 {
+                    c2.clamp(0.0, 1.0)
+                } else {
+                    c1.clamp(0.0, 1.0)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sbx_is_the_textbook_operator_bit_for_bit() {
+        let mut parents = ChaCha8Rng::seed_from_u64(10);
+        for eta in [10.0, 2.0, 20.0] {
+            let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(11), ChaCha8Rng::seed_from_u64(11));
+            for _ in 0..2000 {
+                let x: Vec<f64> = (0..32).map(|_| parents.random()).collect();
+                let mut y: Vec<f64> = (0..32).map(|_| parents.random()).collect();
+                y[0] = x[0]; // a shared gene
+                y[1] = if x[1] < 0.5 { 0.0 } else { 1.0 }; // a parent on the bound
+                let mut child = vec![0.0; 32];
+                Variation::Sbx { eta }.apply(&x, &y, &mut child, &mut a);
+                let expected = textbook_sbx(&x, &y, eta, &mut b);
+                let bits = |v: &[f64]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&child), bits(&expected), "eta {eta}");
+            }
+        }
+    }
+
+    #[test]
+    fn sbx_copies_genes_the_parents_share() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (x, y) = ([0.3, 0.7, 0.2], [0.3, 0.1, 0.2 + 1e-16]);
+        let mut child = [0.0; 3];
+        Variation::default().apply(&x, &y, &mut child, &mut rng);
+        assert_eq!((child[0], child[2]), (0.3, 0.2));
+    }
+
+    #[test]
+    fn sbx_matches_the_operators_known_statistics() {
+        // Far from the bounds SBX is symmetric about the parents' mid-point, and the spread
+        // factor beta_q = |c2 - c1| / |x - y| has P(beta_q <= 1) = 1/2 (its distribution is
+        // 0.5 (eta + 1) beta^eta on [0, 1]): half the children land between the parents.
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let (x, y) = ([0.45], [0.55]);
+        let n = 200_000;
+        let (mut sum, mut inside, mut central) = (0.0, 0, 0);
+        let mut child = [0.0];
+        for _ in 0..n {
+            Variation::default().apply(&x, &y, &mut child, &mut rng);
+            sum += child[0];
+            inside += (0.45..=0.55).contains(&child[0]) as usize;
+            central += ((child[0] - 0.5).abs() <= 0.045) as usize;
+        }
+        let mean = sum / n as f64;
+        assert!((mean - 0.5).abs() < 1e-3, "mean {mean}");
+        let share = inside as f64 / n as f64;
+        assert!(
+            (share - 0.5).abs() < 0.01,
+            "share between the parents {share}"
+        );
+        // P(beta_q <= b) = 0.5 b^(eta + 1) for b <= 1: with b = 0.9, 0.5 * 0.9^11 = 0.1569.
+        let central = central as f64 / n as f64;
+        assert!(
+            (central - 0.5 * 0.9f64.powi(11)).abs() < 0.005,
+            "central share {central}"
+        );
+    }
+
+    #[test]
+    fn sbx_respects_the_bounds_near_an_edge() {
+        // Parents 0.01 and 0.2: the lower child falls below 0.01 when u > 1/alpha, with
+        // alpha = 2 - beta^-(eta+1), beta = 1 + 2 * 0.01 / 0.19; it is picked half the time.
+        let beta: f64 = 1.0 + 2.0 * 0.01 / 0.19;
+        let expected = 0.5 * (1.0 - 1.0 / (2.0 - beta.powf(-11.0)));
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut child = [0.0];
+        let (n, mut below) = (100_000, 0);
+        for _ in 0..n {
+            Variation::default().apply(&[0.01], &[0.2], &mut child, &mut rng);
+            assert!(child[0] >= 0.0);
+            below += (child[0] < 0.01) as usize;
+        }
+        let share = below as f64 / n as f64;
+        assert!(
+            (share - expected).abs() < 0.005,
+            "share {share}, expected {expected}"
+        );
+    }
+
+    #[test]
+    fn box_muller_is_standard_normal() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let draws: Vec<f64> = (0..200_000).map(|_| standard_normal(&mut rng)).collect();
+        let mean = draws.iter().sum::<f64>() / draws.len() as f64;
+        let var = draws.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / draws.len() as f64;
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.01,
+            "{mean} {var}"
+        );
+    }
+}

@@ -1,0 +1,81 @@
+//! The command line of gaitmap-master: the clap structs, how their flags override a run's
+//! config, and what each subcommand does with the library.
+
+mod access;
+mod run;
+mod tools;
+
+use clap::{Parser, Subcommand};
+use std::sync::atomic::AtomicBool;
+
+/// The command line of gaitmap-master.
+#[derive(Parser)]
+#[command(
+    name = "gaitmap-master",
+    version,
+    about = "Build behaviour-performance maps of hexapod gaits with CVT-MAP-Elites"
+)]
+pub struct Cli {
+    /// Log as JSON lines instead of text.
+    #[arg(long, global = true)]
+    pub json_logs: bool,
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Build a map (locally on all cores, or with remote workers) and leave a run directory.
+    #[command(
+        after_help = "Examples:\n  gaitmap-master run                          # the quick preset, into runs/quick-seed1\n  gaitmap-master run --preset paper-20k --seed 3 --out runs/20k-3\n  gaitmap-master run --config my.toml --budget 100000\n  gaitmap-master run --task rastrigin         # instant task, to try the machinery\n  gaitmap-master run --listen 127.0.0.1:50051 # wait for gaitmap-worker processes\n\nThe run directory holds config.toml (the settings as used), centroids_{k}_{dim}.dat, log.dat\n(one line per generation: n_evals archive_size max mean median p5 p95), archive_{n}.dat dumps\n(one line per elite: performance, centroid, descriptor, genome), checkpoint-*.bin and\nsummary.json. SIGTERM or Ctrl-C writes a checkpoint and exits 0; `resume` continues."
+    )]
+    Run(run::RunArgs),
+    /// Continue an interrupted run from its newest good checkpoint.
+    #[command(
+        after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one."
+    )]
+    Resume(run::ResumeArgs),
+    /// Ask a running master how its run is going (evaluations, elites, best), as JSON.
+    #[command(
+        after_help = "Example:\n  gaitmap-master status http://127.0.0.1:50051\n\nThe token, if the master has one, comes from GAITMAP_TOKEN or --token-file."
+    )]
+    Status(tools::StatusArgs),
+    /// Serve a finished map through the archive service (for remote adaptation clients).
+    #[command(
+        after_help = "Examples:\n  gaitmap-master serve runs/20k-1/archive_40001430.dat --centroids runs/20k-1/centroids_20000_6.dat\n  gaitmap-master serve map.bin --listen 0.0.0.0:50051     # needs GAITMAP_TOKEN or --insecure"
+    )]
+    Serve(tools::ServeArgs),
+    /// Compute CVT centroids and write them in the reference format.
+    #[command(
+        after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
+    )]
+    Cvt(tools::CvtArgs),
+    /// Quality metrics of maps of one size (global performance, reliability, precision, coverage) as CSV.
+    #[command(
+        after_help = "Example:\n  gaitmap-master quality --centroids runs/20k-1/centroids_20000_6.dat runs/20k-*/archive_40001430.dat"
+    )]
+    Quality(tools::QualityArgs),
+    /// A map's progress over evaluations (max and mean speed, filled share) from its log.dat, as CSV.
+    #[command(
+        after_help = "Example:\n  gaitmap-master progress --niches 20000 runs/20k-1/log.dat"
+    )]
+    Progress(tools::ProgressArgs),
+}
+
+impl Command {
+    /// Runs the subcommand; `stop` is raised by SIGTERM or SIGINT (a run then writes a
+    /// checkpoint and exits 0, `serve` stops).
+    pub fn execute(&self, stop: &AtomicBool) -> anyhow::Result<()> {
+        match self {
+            Command::Run(args) => run::run(args, stop),
+            Command::Resume(args) => run::resume(args, stop),
+            Command::Status(args) => tools::status(args),
+            Command::Serve(args) => tools::serve(args, stop),
+            Command::Cvt(args) => tools::cvt(args),
+            Command::Quality(args) => tools::quality(args),
+            Command::Progress(args) => tools::progress(args),
+        }
+    }
+}

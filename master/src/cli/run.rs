@@ -1,0 +1,229 @@
+//! `run` and `resume`: the flags that choose a run's settings and its workers, and what the
+//! user is told when it ends.
+
+use super::access::AccessArgs;
+use crate::run::config::{Preset, RunConfig, Scheduling, Task};
+use crate::run::{Outcome, Workers};
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use gaitmap_common::qd::cvt::reference_file_name;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+/// Flags of `run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// Settings to start from.
+    #[arg(long, value_enum, default_value = "quick")]
+    preset: Preset,
+    /// A TOML config file (as written to a run directory's config.toml); replaces the preset.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// The run directory (default: runs/<preset>-seed<seed>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// What to evaluate: hexapod, rastrigin (instant) or arm (instant).
+    #[arg(long)]
+    task: Option<Task>,
+    /// Seed of the run's generator.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of niches.
+    #[arg(long)]
+    niches: Option<usize>,
+    /// Evaluation budget.
+    #[arg(long)]
+    budget: Option<u64>,
+    /// Genomes per generation.
+    #[arg(long)]
+    batch_size: Option<usize>,
+    /// Evaluations between archive dumps (archive_N.dat; the final one is always written).
+    #[arg(long)]
+    dump_period: Option<u64>,
+    /// Seconds of walking per evaluation.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// How generations are scheduled: generational (the paper's scheme) or pipelined (the next
+    /// generation is bred one generation behind, so workers never wait at generation boundaries).
+    #[arg(long, value_enum)]
+    scheduling: Option<Scheduling>,
+    /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
+    #[arg(long)]
+    cvt_cache: Option<PathBuf>,
+    #[command(flatten)]
+    workers: WorkerArgs,
+}
+
+/// Who evaluates, and how progress is saved.
+#[derive(Args)]
+pub struct WorkerArgs {
+    /// Threads for the CVT and the in-process workers (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Serve the evaluation service here so remote gaitmap-worker processes can join
+    /// (e.g. 127.0.0.1:50051). With it, no in-process workers run unless --local-workers says so.
+    #[arg(long)]
+    listen: Option<std::net::SocketAddr>,
+    /// Serve /metrics (Prometheus) and /status (JSON) over HTTP here, e.g. 127.0.0.1:9090.
+    #[arg(long)]
+    http: Option<std::net::SocketAddr>,
+    /// In-process worker threads (default: all cores without --listen, none with it).
+    #[arg(long)]
+    local_workers: Option<usize>,
+    /// Seconds a leased chunk may go without a heartbeat before it is sent to another worker.
+    #[arg(long, default_value_t = 60.0, value_parser = gaitmap_cli::positive_seconds)]
+    lease_seconds: f64,
+    /// Write a checkpoint at the first generation boundary this many seconds after the last
+    /// (0: every generation). SIGTERM or Ctrl-C always writes one before exiting.
+    #[arg(long, default_value_t = 300.0, value_parser = gaitmap_cli::non_negative_seconds)]
+    checkpoint_seconds: f64,
+    #[command(flatten)]
+    access: AccessArgs,
+}
+
+impl WorkerArgs {
+    fn workers(&self) -> Result<Workers> {
+        let local = self.local_workers.unwrap_or(if self.listen.is_some() {
+            0
+        } else {
+            gaitmap_cli::threads(self.threads)
+        });
+        if local == 0 && self.listen.is_none() {
+            anyhow::bail!("--local-workers 0 without --listen: nothing would evaluate the genomes");
+        }
+        let access = self.access.load(self.listen)?;
+        Ok(Workers {
+            local,
+            listen: self.listen,
+            http: self.http,
+            lease_time: Duration::from_secs_f64(self.lease_seconds),
+            checkpoint_every: Duration::from_secs_f64(self.checkpoint_seconds),
+            access,
+        })
+    }
+}
+
+/// Flags of `resume`.
+#[derive(Args)]
+pub struct ResumeArgs {
+    /// The run directory.
+    dir: PathBuf,
+    #[command(flatten)]
+    workers: WorkerArgs,
+}
+
+impl RunArgs {
+    /// Puts every flag given over the preset's or the config file's setting.
+    fn apply(&self, config: &mut RunConfig) {
+        if let Some(task) = self.task {
+            config.task = task;
+        }
+        if let Some(seed) = self.seed {
+            config.engine.seed = seed;
+        }
+        if let Some(niches) = self.niches {
+            config.niches = niches;
+            config.cvt_samples = config.cvt_samples.max(niches * 20);
+        }
+        if let Some(budget) = self.budget {
+            config.engine.budget = budget;
+        }
+        if let Some(batch) = self.batch_size {
+            config.engine.batch_size = batch;
+        }
+        if let Some(period) = self.dump_period {
+            config.engine.dump_period = period;
+        }
+        if let Some(duration) = self.duration {
+            config.duration = duration;
+        }
+        if let Some(scheduling) = self.scheduling {
+            config.scheduling = scheduling;
+        }
+    }
+}
+
+pub(super) fn run(args: &RunArgs, stop: &AtomicBool) -> Result<()> {
+    let mut config = match &args.config {
+        Some(path) => RunConfig::load(path)?,
+        None => RunConfig::preset(args.preset),
+    };
+    args.apply(&mut config);
+    config.validate()?;
+    let stem = match &args.config {
+        Some(p) => p
+            .file_stem()
+            .map_or("run".into(), |s| s.to_string_lossy().into_owned()),
+        None => args
+            .preset
+            .to_possible_value()
+            .map_or("run".into(), |v| v.get_name().to_string()),
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs").join(format!("{stem}-seed{}", config.engine.seed))
+    });
+    let cache = args.cvt_cache.clone().unwrap_or_else(default_cache);
+    let outcome = crate::run::run(
+        &config,
+        &out,
+        &cache,
+        gaitmap_cli::threads(args.workers.threads),
+        args.workers.workers()?,
+        stop,
+    )?;
+    report(outcome, &out, &config);
+    Ok(())
+}
+
+pub(super) fn resume(args: &ResumeArgs, stop: &AtomicBool) -> Result<()> {
+    let config = RunConfig::load(&args.dir.join("config.toml"))?;
+    let outcome = crate::run::resume(&args.dir, args.workers.workers()?, stop)?;
+    report(outcome, &args.dir, &config);
+    Ok(())
+}
+
+fn report(outcome: Outcome, dir: &Path, config: &RunConfig) {
+    let summary = match outcome {
+        Outcome::Interrupted(checkpoint) => {
+            println!(
+                "interrupted: wrote {}; continue with `gaitmap-master resume {}`",
+                checkpoint.display(),
+                dir.display()
+            );
+            return;
+        }
+        Outcome::Finished(summary) => summary,
+    };
+    println!("map built in {}", dir.display());
+    let best = summary.max_performance;
+    let best = match config.task {
+        Task::Hexapod => format!(
+            "best {best:.3} m in {} s ({:.3} m/s)",
+            config.duration,
+            best / config.duration
+        ),
+        _ => format!("best performance {best:.3}"),
+    };
+    println!(
+        "  {} evaluations; {} of {} niches filled; {best}; QD-score {:.2}; {:.1} s in this session",
+        summary.evaluations,
+        summary.elites,
+        summary.niches,
+        summary.qd_score,
+        summary.wall_seconds_this_session,
+    );
+    println!(
+        "  files: config.toml, {}, log.dat, archive_*.dat, checkpoint-*.bin, summary.json",
+        reference_file_name(config.niches, config.descriptor_dim())
+    );
+}
+
+/// `$XDG_CACHE_HOME/gaitmap`, else `~/.cache/gaitmap`.
+fn default_cache() -> PathBuf {
+    std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(|| PathBuf::from(".cache"))
+        .join("gaitmap")
+}

@@ -1,0 +1,171 @@
+//! The smaller subcommands: `status` of a running master, `serve` a finished map, compute a
+//! `cvt`, and the `quality` and `progress` tables.
+
+use super::access::AccessArgs;
+use crate::net::{serve, status};
+use crate::run::progress::CvtReporter;
+use anyhow::{Context, Result};
+use clap::Args;
+use gaitmap_common::qd::archive::TextMap;
+use gaitmap_common::qd::cvt::{reference_file_name, Centroids, CvtParams};
+use gaitmap_common::qd::quality;
+use gaitmap_common::util::files::write_atomic;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+/// Flags of `serve`.
+#[derive(Args)]
+pub struct ServeArgs {
+    /// The map: a binary archive, or an archive in the reference text format.
+    map: PathBuf,
+    /// The centroid file of a text map.
+    #[arg(long)]
+    centroids: Option<PathBuf>,
+    /// Where to listen.
+    #[arg(long, default_value = "127.0.0.1:50051")]
+    listen: std::net::SocketAddr,
+    #[command(flatten)]
+    access: AccessArgs,
+}
+
+/// Flags of `status`.
+#[derive(Args)]
+pub struct StatusArgs {
+    /// The master's address, e.g. http://127.0.0.1:50051.
+    url: String,
+    /// A file holding the master's token (default: GAITMAP_TOKEN).
+    #[arg(long)]
+    token_file: Option<PathBuf>,
+    /// The PEM certificate of the CA that signed the master's TLS certificate (for https://).
+    #[arg(long)]
+    tls_ca: Option<PathBuf>,
+}
+
+/// Flags of `cvt`.
+#[derive(Args)]
+pub struct CvtArgs {
+    #[arg(long)]
+    niches: usize,
+    /// Dimension of the behaviour space.
+    #[arg(long, default_value_t = 6)]
+    dim: usize,
+    /// Uniform samples to compute them from.
+    #[arg(long, default_value_t = 1_000_000)]
+    samples: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output file (default: centroids_{k}_{dim}.dat).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// Flags of `quality`.
+#[derive(Args)]
+pub struct QualityArgs {
+    /// The centroid file the maps were built on.
+    #[arg(long)]
+    centroids: PathBuf,
+    /// Archive files in the reference text format (one per map).
+    #[arg(required = true)]
+    maps: Vec<PathBuf>,
+    /// Write the CSV here instead of standard output.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+/// Flags of `progress`.
+#[derive(Args)]
+pub struct ProgressArgs {
+    /// Niches of the map (for the filled share).
+    #[arg(long)]
+    niches: usize,
+    /// The run's log.dat.
+    log: PathBuf,
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+pub(super) fn status(args: &StatusArgs) -> Result<()> {
+    let access =
+        gaitmap_proto::ClientAccess::load(args.token_file.as_deref(), args.tls_ca.as_deref())?;
+    status::status(&args.url, &access)
+}
+
+pub(super) fn serve(args: &ServeArgs, stop: &AtomicBool) -> Result<()> {
+    let access = args.access.load(Some(args.listen))?;
+    let archive = serve::load_map(&args.map, args.centroids.as_deref())?;
+    serve::serve(archive, args.listen, access, stop)
+}
+
+pub(super) fn cvt(args: &CvtArgs) -> Result<()> {
+    if args.niches < 1 || args.samples < args.niches {
+        anyhow::bail!(
+            "--samples ({}) must be at least --niches ({}), and --niches at least 1",
+            args.samples,
+            args.niches
+        );
+    }
+    let params = CvtParams {
+        k: args.niches,
+        dim: args.dim,
+        samples: args.samples,
+        seed: args.seed,
+    };
+    let started = std::time::Instant::now();
+    let reporter = CvtReporter::new(params.k);
+    let centroids = Centroids::compute(params, gaitmap_cli::threads(args.threads), &mut |p| {
+        reporter.report(p)
+    });
+    reporter.finish();
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(reference_file_name(args.niches, args.dim)));
+    centroids
+        .save(&out)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    println!(
+        "{} centroids in {} dimensions written to {} ({:.1} s)",
+        centroids.len(),
+        args.dim,
+        out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Writes `text` to `output`, or to standard output without one.
+fn write_or_print(output: &Option<PathBuf>, text: &str) -> Result<()> {
+    match output {
+        Some(path) => write_atomic(path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+pub(super) fn quality(args: &QualityArgs) -> Result<()> {
+    let centroids = std::sync::Arc::new(Centroids::load(&args.centroids)?);
+    let mut names = Vec::new();
+    let mut maps = Vec::new();
+    for path in &args.maps {
+        let map = TextMap::load(path, centroids.dim)?;
+        maps.push(quality::niche_performances(
+            &map.into_archive(centroids.clone()),
+        ));
+        names.push(path.display().to_string());
+    }
+    let q = quality::map_quality(&maps)?;
+    write_or_print(&args.output, &quality::quality_csv(&names, &q))
+}
+
+pub(super) fn progress(args: &ProgressArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&args.log)
+        .with_context(|| format!("cannot read the log {}", args.log.display()))?;
+    let log = quality::parse_log(&text, &args.log.display().to_string())?;
+    write_or_print(&args.output, &quality::progress_csv(&log, args.niches))
+}

@@ -1,0 +1,12 @@
+//! The master on the network: the gRPC services (evaluation for workers, archive for clients),
+//! the server that runs them beside the synchronous run loop, who may call them, the HTTP
+//! endpoints, serving a finished map, and asking a running master for its status.
+
+pub mod archive;
+pub mod auth;
+pub mod evaluation;
+pub mod http;
+pub mod limits;
+pub mod serve;
+pub mod server;
+pub mod status;

@@ -1,0 +1,47 @@
+//! `gaitmap-master serve MAP`: serves a finished map through the archive service, so adaptation
+//! clients can read it remotely (a binary archive, or a reference text map with its centroids).
+
+use crate::net::server;
+use crate::run::live::LiveMap;
+use anyhow::{bail, Result};
+use gaitmap_common::hexapod::robot::LEG_COUNT;
+use gaitmap_common::qd::archive::{Archive, MapFile};
+use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::engine::MapElites;
+use std::net::SocketAddr;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Loads a map: the binary archive format, or the reference text format with its centroid file.
+pub fn load_map(map: &Path, centroids: Option<&Path>) -> Result<Archive> {
+    // A text map's descriptors have the dimension of its centroids; a binary one knows its own.
+    let centroids = centroids.map(Centroids::load).transpose()?.map(Arc::new);
+    let dim = centroids.as_ref().map_or(LEG_COUNT, |c| c.dim);
+    match (MapFile::read(map, dim)?, centroids) {
+        (MapFile::Binary(archive), _) => Ok(archive),
+        (MapFile::Text(text), Some(centroids)) => Ok(text.into_archive(centroids)),
+        (MapFile::Text(_), None) => bail!(
+            "{} is a text map: give its centroid file with --centroids (centroids_{{k}}_{{dim}}.dat)",
+            map.display()
+        ),
+    }
+}
+
+/// Serves `archive` on `addr` until `stop` is raised.
+pub fn serve(
+    archive: Archive,
+    addr: SocketAddr,
+    access: crate::net::auth::Access,
+    stop: &AtomicBool,
+) -> Result<()> {
+    let elites = archive.len();
+    let map = Arc::new(LiveMap::new(MapElites::finished(archive), true));
+    let _server = server::spawn(addr, None, access, map, String::new())?;
+    println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");
+    while !stop.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    Ok(())
+}

@@ -1,0 +1,217 @@
+//! What a map-building run is: the task, the CVT, the engine and the simulation settings.
+//! Presets give the paper's 20k and 40k maps and a quick map that builds in minutes; a TOML file
+//! and flags override them, and the run directory keeps the config as used.
+
+use anyhow::{bail, Context, Result};
+use gaitmap_common::qd::cvt::CvtParams;
+use gaitmap_common::qd::engine::EngineConfig;
+pub use gaitmap_common::qd::evaluators::Task;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A named starting point for a run's settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// 1,000 niches and 25,000 evaluations in batches of 200: a few minutes on a laptop (most
+    /// random genomes are infeasible or collide at once, so the random phase is cheap).
+    Quick,
+    /// The paper's 20,000-niche map: 40 M evaluations in batches of 2,390.
+    #[value(name = "paper-20k")]
+    Paper20k,
+    /// The paper's 40,000-niche map.
+    #[value(name = "paper-40k")]
+    Paper40k,
+}
+
+/// How generations are scheduled over the workers. Both are deterministic: the archive depends
+/// only on the config and the seed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheduling {
+    /// The paper's scheme: breed a generation, wait for all of it, insert, breed the next.
+    /// Workers idle while the last chunks of each generation finish.
+    #[default]
+    Generational,
+    /// Generation g+1 is bred from the archive as it was before generation g is inserted, so it
+    /// is already being evaluated while g's last chunks finish: workers never wait for a
+    /// generation boundary. Parents are one generation older than in the paper's scheme.
+    Pipelined,
+}
+
+impl Scheduling {
+    /// Generations in flight at once.
+    pub fn depth(self) -> usize {
+        match self {
+            Scheduling::Generational => 1,
+            Scheduling::Pipelined => 2,
+        }
+    }
+}
+
+/// The whole configuration of a run, as written to `config.toml` in its directory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// What is evaluated.
+    pub task: Task,
+    /// Niches (CVT centroids).
+    pub niches: usize,
+    /// Uniform samples the CVT is computed from.
+    pub cvt_samples: usize,
+    /// Seed of the CVT's samples and seeding.
+    pub cvt_seed: u64,
+    /// Seconds of simulated walking per evaluation (hexapod only).
+    pub duration: f64,
+    /// How generations are scheduled (configs written before this setting existed are
+    /// generational).
+    #[serde(default)]
+    pub scheduling: Scheduling,
+    /// The engine's settings (budget, batch, variation, dumps).
+    pub engine: EngineConfig,
+}
+
+impl RunConfig {
+    /// The settings of a preset.
+    pub fn preset(preset: Preset) -> RunConfig {
+        let paper = |niches| RunConfig {
+            task: Task::Hexapod,
+            niches,
+            cvt_samples: 1_000_000,
+            cvt_seed: 1,
+            duration: 5.0,
+            scheduling: Scheduling::Generational,
+            engine: EngineConfig::default(),
+        };
+        match preset {
+            Preset::Quick => RunConfig {
+                niches: 1_000,
+                cvt_samples: 50_000,
+                engine: EngineConfig {
+                    batch_size: 200,
+                    budget: 25_000,
+                    dump_period: 5_000,
+                    ..EngineConfig::default()
+                },
+                ..paper(1_000)
+            },
+            Preset::Paper20k => paper(20_000),
+            Preset::Paper40k => paper(40_000),
+        }
+    }
+
+    /// Reads a TOML config file.
+    pub fn load(path: &Path) -> Result<RunConfig> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the config {}", path.display()))?;
+        let config: RunConfig = toml::from_str(&text)
+            .with_context(|| format!("the config {} is invalid", path.display()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The config as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a run config always serialises")
+    }
+
+    /// Checks the settings together, with one line naming what is wrong.
+    pub fn validate(&self) -> Result<()> {
+        if self.niches < 2 {
+            bail!("niches is {}: a map needs at least 2", self.niches);
+        }
+        if self.cvt_samples < self.niches {
+            bail!(
+                "cvt_samples ({}) must be at least niches ({})",
+                self.cvt_samples,
+                self.niches
+            );
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            bail!(
+                "duration is {}: it must be a positive number of seconds",
+                self.duration
+            );
+        }
+        Ok(self.engine.validate()?)
+    }
+
+    /// Why the archive dumps would slow this run down, if they would: every dump writes each
+    /// elite as text (about 12 us apiece, 0.5 s at 40,000 niches), so dumping more often than
+    /// every two evaluations per niche costs more than the map build itself with fast tasks.
+    pub fn dump_warning(&self) -> Option<String> {
+        let enough = 2 * self.niches as u64;
+        (self.engine.dump_period < enough && self.engine.budget > self.engine.dump_period).then(
+            || {
+                format!(
+                    "dump_period is {} evaluations at {} niches: each dump writes the whole \
+                     archive as text; consider --dump-period {enough} or more",
+                    self.engine.dump_period, self.niches
+                )
+            },
+        )
+    }
+
+    /// Descriptor dimension of the task.
+    pub fn descriptor_dim(&self) -> usize {
+        self.task.descriptor_dim()
+    }
+
+    /// The CVT this run uses.
+    pub fn cvt(&self) -> CvtParams {
+        CvtParams {
+            k: self.niches,
+            dim: self.descriptor_dim(),
+            samples: self.cvt_samples,
+            seed: self.cvt_seed,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_round_trip_through_toml() {
+        for preset in [Preset::Quick, Preset::Paper20k, Preset::Paper40k] {
+            let config = RunConfig::preset(preset);
+            config.validate().unwrap();
+            let back: RunConfig = toml::from_str(&config.to_toml()).unwrap();
+            assert_eq!(back, config);
+        }
+        assert_eq!(
+            RunConfig::preset(Preset::Paper40k)
+                .engine
+                .total_evaluations(),
+            40_001_430
+        );
+    }
+
+    #[test]
+    fn frequent_dumps_of_a_big_map_are_flagged_and_the_presets_are_not() {
+        for preset in [Preset::Quick, Preset::Paper20k, Preset::Paper40k] {
+            assert_eq!(RunConfig::preset(preset).dump_warning(), None, "{preset:?}");
+        }
+        let mut c = RunConfig::preset(Preset::Quick);
+        c.niches = 40_000;
+        let warning = c
+            .dump_warning()
+            .expect("5,000 at 40,000 niches is too often");
+        assert!(warning.contains("--dump-period 80000"), "{warning}");
+        c.engine.budget = 4_000;
+        assert_eq!(c.dump_warning(), None, "no dump before the end");
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let mut c = RunConfig::preset(Preset::Quick);
+        c.cvt_samples = 10;
+        assert_eq!(
+            c.validate().unwrap_err().to_string(),
+            "cvt_samples (10) must be at least niches (1000)"
+        );
+        let err = toml::from_str::<RunConfig>("task = \"hexapod\"\nniches = 10\nbogus = 1\n")
+            .unwrap_err();
+        assert!(err.to_string().contains("bogus"), "{err}");
+    }
+}

@@ -1,0 +1,257 @@
+//! The generation loop of a run: keep the scheduling's number of generations in flight, take
+//! the oldest back when it is complete, insert it, log, dump and checkpoint; then the final
+//! dump and the summary. The services (gRPC for remote workers, HTTP for monitoring) and the
+//! in-process workers run beside it for as long as it runs.
+
+use super::checkpoint;
+use super::config::RunConfig;
+use super::directory::RunDir;
+use super::live::LiveMap;
+use super::progress::GenerationProgress;
+use super::summary::Summary;
+use crate::coordinator::{local_worker, Coordinator};
+use crate::net::auth::Access;
+use crate::net::evaluation::EvaluationService;
+use crate::net::{http, server};
+use anyhow::Result;
+use gaitmap_common::qd::engine::MapElites;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How the generations get evaluated and saved.
+pub struct Workers {
+    /// Evaluation threads inside the master.
+    pub local: usize,
+    /// Serve the evaluation service here for remote workers.
+    pub listen: Option<std::net::SocketAddr>,
+    /// Serve /metrics and /status here.
+    pub http: Option<std::net::SocketAddr>,
+    /// How long a lease lasts without a heartbeat.
+    pub lease_time: Duration,
+    /// A checkpoint is written at the first generation boundary this long after the last one.
+    pub checkpoint_every: Duration,
+    /// The token and TLS identity remote workers and clients meet.
+    pub access: Access,
+}
+
+/// Evaluations per chunk (the paper's scheme: 10 genomes per worker request).
+pub const CHUNK_SIZE: usize = 10;
+
+/// How a run ended.
+pub enum Outcome {
+    /// The budget is spent; the summary was written.
+    Finished(Summary),
+    /// Stopped by a signal after writing this checkpoint.
+    Interrupted(PathBuf),
+}
+
+/// Where a run starts from: a fresh engine or a checkpoint's.
+pub(super) struct Start {
+    pub(super) run_dir: RunDir,
+    pub(super) engine: MapElites,
+    /// The genomes of the generations bred but not inserted when the checkpoint was taken.
+    pub(super) in_flight: Vec<Vec<f64>>,
+    /// This build's simulator fingerprint (a 1-s reference simulation: computed once).
+    pub(super) fingerprint: String,
+}
+
+/// Runs generations until the budget is spent or `stop` is raised.
+pub(super) fn drive(
+    config: &RunConfig,
+    start: Start,
+    workers: Workers,
+    stop: &AtomicBool,
+    started: Instant,
+) -> Result<Outcome> {
+    let Start {
+        mut run_dir,
+        engine,
+        in_flight,
+        fingerprint,
+    } = start;
+    let evaluations_at_start = engine.evaluations();
+    let centroids = engine.archive().centroids().clone();
+    let first_generation = engine.generation();
+    let map = Arc::new(LiveMap::new(engine, false));
+    let evaluator = config.task.evaluator(config.duration, 1)?;
+    let coordinator = Arc::new(Coordinator::new(
+        config.task.genome_len(),
+        config.task.descriptor_dim(),
+        CHUNK_SIZE,
+        workers.lease_time,
+        fingerprint.clone(),
+    ));
+    if let Some(addr) = workers.http {
+        http::spawn(
+            addr,
+            http::Sources {
+                map: map.clone(),
+                coordinator: coordinator.clone(),
+                evaluations_at_start,
+                started: Instant::now(),
+                total_evaluations: config.engine.total_evaluations(),
+            },
+        )?;
+    }
+    let server = match workers.listen {
+        Some(addr) => Some(server::spawn(
+            addr,
+            Some(EvaluationService {
+                coordinator: coordinator.clone(),
+                task: config.task,
+                duration: config.duration,
+                centroids: centroids.clone(),
+            }),
+            workers.access.clone(),
+            map.clone(),
+            config.to_toml(),
+        )?),
+        None => None,
+    };
+    if let Some(warning) = config.dump_warning() {
+        tracing::warn!("{warning}");
+    }
+    tracing::info!(dir = %run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = workers.local, listen = ?workers.listen, "map build running");
+
+    let mut progress =
+        GenerationProgress::new(config.engine.total_evaluations(), evaluations_at_start);
+    // The generations a checkpoint left in flight go out first, under the numbers they had.
+    for (i, genomes) in in_flight.into_iter().enumerate() {
+        coordinator.dispatch(first_generation + i as u64, genomes);
+    }
+    let mut loop_state = Loop {
+        config,
+        run_dir: &mut run_dir,
+        map: &map,
+        coordinator: &coordinator,
+        fingerprint: &fingerprint,
+        progress: &mut progress,
+        checkpoint_every: workers.checkpoint_every,
+        stop,
+    };
+    let outcome: Result<Option<PathBuf>> = std::thread::scope(|scope| {
+        for i in 0..workers.local {
+            let (coordinator, evaluator, centroids) = (&coordinator, &evaluator, &centroids);
+            scope.spawn(move || {
+                local_worker(
+                    coordinator,
+                    evaluator.as_ref(),
+                    centroids,
+                    &format!("local-{i}"),
+                )
+            });
+        }
+        let result = loop_state.run();
+        map.finish();
+        coordinator.finish();
+        result
+    });
+    progress.finish();
+    if let Some(path) = outcome? {
+        return Ok(Outcome::Interrupted(path));
+    }
+    if let Some(server) = server {
+        server.shutdown_after(coordinator.lease_time.min(Duration::from_secs(2)));
+    }
+    let engine = map.read();
+    let final_dump = run_dir.dump(engine.archive(), engine.evaluations())?;
+    checkpoint::save(&run_dir, &engine, Vec::new(), &fingerprint)?;
+    let wall = started.elapsed().as_secs_f64();
+    let s = engine.archive().stats();
+    let summary = Summary {
+        evaluations: engine.evaluations(),
+        generations: engine.generation(),
+        niches: config.niches,
+        elites: s.size,
+        coverage: s.size as f64 / config.niches as f64,
+        max_performance: s.max,
+        mean_performance: s.mean,
+        qd_score: s.qd_score,
+        wall_seconds_this_session: wall,
+        evaluations_per_second: engine.evaluations() as f64 / wall,
+        local_workers: workers.local,
+        scheduling: config.scheduling,
+        rejected_results: coordinator.rejected(),
+        final_archive: final_dump
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    };
+    run_dir.summary(&summary)?;
+    Ok(Outcome::Finished(summary))
+}
+
+/// What the loop reads and writes while generations go round.
+struct Loop<'a> {
+    config: &'a RunConfig,
+    run_dir: &'a mut RunDir,
+    map: &'a LiveMap,
+    coordinator: &'a Coordinator,
+    fingerprint: &'a str,
+    progress: &'a mut GenerationProgress,
+    checkpoint_every: Duration,
+    stop: &'a AtomicBool,
+}
+
+impl Loop<'_> {
+    /// Breeds, waits and inserts until the budget is spent (None) or a stop is requested (the
+    /// checkpoint written then).
+    fn run(&mut self) -> Result<Option<PathBuf>> {
+        let depth = self.config.scheduling.depth();
+        let total_generations = self.config.engine.total_generations();
+        let stopping = || self.stop.load(Ordering::SeqCst);
+        let mut last_checkpoint = Instant::now();
+        loop {
+            // Keep `depth` generations in flight: breeding generation g + depth happens right
+            // after g is inserted, so the order of breeding is fixed.
+            self.breed(depth, total_generations);
+            if self.coordinator.in_flight() == 0 {
+                return Ok(None);
+            }
+            if stopping() {
+                return self.save(&self.map.read()).map(Some);
+            }
+            let Some((genomes, results)) = self.coordinator.next_complete(&stopping) else {
+                return self.save(&self.map.read()).map(Some);
+            };
+            let report = self.map.write().insert(&genomes, &results);
+            self.run_dir.log(&report.log_line())?;
+            let view = self.map.read();
+            if report.dump_due {
+                self.run_dir.dump(view.archive(), report.evaluations)?;
+            }
+            if last_checkpoint.elapsed() >= self.checkpoint_every {
+                self.save(&view)?;
+                last_checkpoint = Instant::now();
+            }
+            drop(view);
+            self.progress.generation(report.evaluations, &report.stats);
+        }
+    }
+
+    /// Breeds generations until `depth` are in flight or the budget has them all.
+    fn breed(&self, depth: usize, total_generations: u64) {
+        let mut engine = self.map.write();
+        loop {
+            let in_flight = self.coordinator.in_flight() as u64;
+            if in_flight >= depth as u64 || engine.generation() + in_flight >= total_generations {
+                return;
+            }
+            let genomes = engine.breed();
+            self.coordinator
+                .dispatch(engine.generation() + in_flight, genomes);
+        }
+    }
+
+    /// A checkpoint of `engine` and the generations in flight.
+    fn save(&self, engine: &MapElites) -> Result<PathBuf> {
+        checkpoint::save(
+            self.run_dir,
+            engine,
+            self.coordinator.genomes_in_flight(),
+            self.fingerprint,
+        )
+    }
+}

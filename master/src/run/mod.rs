@@ -1,0 +1,105 @@
+//! A map-building run, start to finish: the CVT (from the cache or computed), the run
+//! directory, the engine, the workers that evaluate (in-process threads and/or remote gRPC
+//! workers, all through the coordinator), checkpoints, and the summary. `run` starts one,
+//! `resume` continues one from its newest good checkpoint.
+
+pub mod checkpoint;
+pub mod config;
+pub mod directory;
+mod generations;
+
+pub use generations::{Outcome, Workers, CHUNK_SIZE};
+pub mod live;
+pub mod progress;
+pub mod summary;
+
+use anyhow::{bail, Context, Result};
+use config::RunConfig;
+use directory::RunDir;
+use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::engine::MapElites;
+use gaitmap_common::sim::{SimSettings, Simulator};
+use generations::Start;
+use progress::CvtReporter;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The CVT of `config`, from `cache` when it was computed before.
+pub fn centroids(config: &RunConfig, cache: &Path, threads: usize) -> Result<Arc<Centroids>> {
+    let reporter = CvtReporter::new(config.niches);
+    let centroids = Centroids::cached(config.cvt(), cache, threads, &mut |p| reporter.report(p))?;
+    reporter.finish();
+    Ok(Arc::new(centroids))
+}
+
+/// Starts a fresh run of `config` in `dir`.
+pub fn run(
+    config: &RunConfig,
+    dir: &Path,
+    cache: &Path,
+    threads: usize,
+    workers: Workers,
+    stop: &AtomicBool,
+) -> Result<Outcome> {
+    let started = Instant::now();
+    let centroids = centroids(config, cache, threads)?;
+    let run_dir = RunDir::create(dir, config, &centroids)?;
+    let engine = MapElites::new(config.engine.clone(), centroids, config.task.genome_len());
+    let start = Start {
+        run_dir,
+        engine,
+        in_flight: Vec::new(),
+        fingerprint: fingerprint()?,
+    };
+    generations::drive(config, start, workers, stop, started)
+}
+
+/// Continues the run in `dir` from its newest good checkpoint.
+pub fn resume(dir: &Path, workers: Workers, stop: &AtomicBool) -> Result<Outcome> {
+    let started = Instant::now();
+    let config = RunConfig::load(&dir.join("config.toml"))?;
+    let (checkpoint, path) = checkpoint::load_latest(dir)?;
+    let (run_dir, centroids) = RunDir::open(dir, &config, checkpoint.log_lines)?;
+    if checkpoint.config_hash != run_dir.config_hash {
+        bail!("{} was written for another config than {}/config.toml: restore that file or start a new run", path.display(), dir.display());
+    }
+    if checkpoint.centroids_hash != run_dir.centroids_hash {
+        bail!("{} was written for other centroids than the run directory's centroid file: restore that file or start a new run", path.display());
+    }
+    let fingerprint = fingerprint()?;
+    if checkpoint.fingerprint != fingerprint {
+        bail!(
+            "{} was written by a build with simulator fingerprint {}, this one is {fingerprint}: \
+             resume with the build that started the run",
+            path.display(),
+            checkpoint.fingerprint
+        );
+    }
+    let engine = MapElites::from_bytes(config.engine.clone(), &checkpoint.engine)
+        .with_context(|| format!("cannot restore the engine from {}", path.display()))?;
+    if engine.archive().niches() != centroids.len() {
+        bail!(
+            "{} holds an archive of {} niches but the centroid file has {}",
+            path.display(),
+            engine.archive().niches(),
+            centroids.len()
+        );
+    }
+    tracing::info!(checkpoint = %path.display(), generation = checkpoint.generation, evaluations = engine.evaluations(), "resuming");
+    let start = Start {
+        run_dir,
+        engine,
+        in_flight: checkpoint.in_flight,
+        fingerprint,
+    };
+    generations::drive(&config, start, workers, stop, started)
+}
+
+/// The fingerprint every worker of this build reports.
+fn fingerprint() -> Result<String> {
+    Ok(Simulator::new(SimSettings::default())?
+        .fingerprint()
+        .to_string())
+}

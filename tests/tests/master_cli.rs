@@ -1,0 +1,188 @@
+//! `gaitmap-master` as a user runs it: real processes, real run directories, reference formats.
+
+use gaitmap_common::qd::archive::TextMap;
+use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::quality::parse_log;
+use gaitmap_e2e::{binary, scratch};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn master(args: &[&str]) -> Output {
+    Command::new(binary("gaitmap-master"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn check_run_dir(
+    dir: &Path,
+    niches: usize,
+    dim: usize,
+    genome_len: usize,
+    generations: usize,
+    final_evals: u64,
+) {
+    let centroids = Centroids::load(&dir.join(format!("centroids_{niches}_{dim}.dat"))).unwrap();
+    assert_eq!((centroids.len(), centroids.dim), (niches, dim));
+    let log = parse_log(
+        &std::fs::read_to_string(dir.join("log.dat")).unwrap(),
+        "log",
+    )
+    .unwrap();
+    assert_eq!(log.len(), generations);
+    assert_eq!(log.last().unwrap().evaluations, final_evals);
+    let map = TextMap::load(&dir.join(format!("archive_{final_evals}.dat")), dim).unwrap();
+    assert_eq!(map.genome_len, genome_len);
+    assert_eq!(map.elites.len(), log.last().unwrap().archive_size);
+    // Every centroid column of the map is one of the run's centroids.
+    for c in &map.centroids {
+        let niche = centroids.niche_of(c);
+        assert_eq!(centroids.centroid(niche), c.as_slice());
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["evaluations"], final_evals);
+    let config = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    assert!(config.contains(&format!("niches = {niches}")), "{config}");
+}
+
+#[test]
+fn an_analytic_run_leaves_a_complete_run_directory() {
+    let dir = scratch("rastrigin");
+    let out = master(&[
+        "run",
+        "--task",
+        "rastrigin",
+        "--niches",
+        "100",
+        "--budget",
+        "2000",
+        "--batch-size",
+        "100",
+        "--out",
+        dir.join("run").to_str().unwrap(),
+        "--cvt-cache",
+        dir.join("cache").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("2000 evaluations"),
+        "{}",
+        text(&out.stdout)
+    );
+    check_run_dir(&dir.join("run"), 100, 6, 32, 20, 2000);
+    // The quick preset dumps every 5000 evaluations: only the final dump exists here.
+    assert!(dir.join("run/archive_2000.dat").exists());
+
+    // The same directory is not overwritten.
+    let again = master(&[
+        "run",
+        "--task",
+        "rastrigin",
+        "--niches",
+        "100",
+        "--budget",
+        "2000",
+        "--out",
+        dir.join("run").to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    assert!(
+        text(&again.stderr).contains("already holds a run"),
+        "{}",
+        text(&again.stderr)
+    );
+}
+
+#[test]
+fn a_short_simulated_map_builds_from_one_command() {
+    let dir = scratch("hexapod");
+    let out = master(&[
+        "run",
+        "--niches",
+        "40",
+        "--budget",
+        "3000",
+        "--batch-size",
+        "500",
+        "--duration",
+        "0.5",
+        "--out",
+        dir.join("run").to_str().unwrap(),
+        "--cvt-cache",
+        dir.join("cache").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    check_run_dir(&dir.join("run"), 40, 6, 32, 6, 3000);
+}
+
+#[test]
+fn the_paper_presets_are_named_as_documented() {
+    let help = master(&["run", "--help"]);
+    let usage = text(&help.stdout);
+    assert!(
+        usage.contains("paper-20k") && usage.contains("paper-40k"),
+        "{usage}"
+    );
+    let bad = master(&["run", "--preset", "paper-30k"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        text(&bad.stderr).contains("possible values: quick, paper-20k, paper-40k"),
+        "{}",
+        text(&bad.stderr)
+    );
+}
+
+#[test]
+fn quality_and_progress_turn_runs_into_csv() {
+    let dir = scratch("quality");
+    let cache = dir.join("cache");
+    for seed in ["1", "2"] {
+        let out = master(&[
+            "run",
+            "--task",
+            "arm",
+            "--niches",
+            "50",
+            "--budget",
+            "1000",
+            "--batch-size",
+            "100",
+            "--seed",
+            seed,
+            "--out",
+            dir.join(seed).to_str().unwrap(),
+            "--cvt-cache",
+            cache.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+    }
+    let out = master(&[
+        "quality",
+        "--centroids",
+        dir.join("1/centroids_50_2.dat").to_str().unwrap(),
+        dir.join("1/archive_1000.dat").to_str().unwrap(),
+        dir.join("2/archive_1000.dat").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = text(&out.stdout);
+    assert!(
+        csv.starts_with("map,global_performance,global_reliability,precision,coverage,qd_score\n")
+    );
+    assert_eq!(csv.lines().count(), 3);
+    let out = master(&[
+        "progress",
+        "--niches",
+        "50",
+        dir.join("1/log.dat").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout).lines().count(), 11);
+    let missing = master(&["progress", "--niches", "50", "/nonexistent/log.dat"]);
+    assert_eq!(text(&missing.stderr).lines().count(), 1);
+    assert!(text(&missing.stderr).starts_with("error: cannot read the log /nonexistent/log.dat"));
+}
