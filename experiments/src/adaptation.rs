@@ -46,8 +46,11 @@ pub struct CaseRecord {
     pub kind: CaseKind,
     /// The map's name (`{niches}-seed{seed}`); empty for the tripod.
     pub map: String,
+    /// The map's niches (0 for the tripod).
     pub niches: usize,
+    /// The map's seed (0 for the tripod).
     pub seed: u64,
+    /// S0 to S4.
     pub scenario: String,
     /// `1,4` or `none`.
     pub failed_legs: String,
@@ -55,8 +58,11 @@ pub struct CaseRecord {
     pub trials: usize,
     /// The best trial's distance (the tripod's), m per trial (5 s in the paper).
     pub performance_m: f64,
+    /// The same as a speed.
     pub speed_m_per_s: f64,
+    /// The niche of the best gait (none for the tripod).
     pub best_niche: Option<u32>,
+    /// Why M-BOA stopped, as the stop reason's tag (empty for the tripod).
     pub stop: String,
 }
 

@@ -15,6 +15,7 @@ use std::sync::Arc;
 /// The root of an experiment.
 #[derive(Clone, Debug)]
 pub struct ExperimentDir {
+    /// The directory.
     pub root: PathBuf,
 }
 
@@ -23,8 +24,11 @@ pub struct ExperimentDir {
 pub struct FinishedMap {
     /// `{niches}-seed{seed}`.
     pub name: String,
+    /// Its niches.
     pub niches: usize,
+    /// Its seed.
     pub seed: u64,
+    /// Its run directory.
     pub dir: PathBuf,
     /// The final archive dump (reference text format).
     pub archive: PathBuf,
@@ -57,6 +61,7 @@ fn parse_map_name(name: &str) -> Option<(usize, u64)> {
 }
 
 impl ExperimentDir {
+    /// The experiment at `root` (which need not exist yet).
     pub fn new(root: &Path) -> ExperimentDir {
         ExperimentDir {
             root: root.to_path_buf(),
@@ -68,10 +73,12 @@ impl ExperimentDir {
         self.root.join("maps").join(format!("{niches}-seed{seed}"))
     }
 
+    /// Where the adaptation records and tables go.
     pub fn adaptation_dir(&self) -> PathBuf {
         self.root.join("adaptation")
     }
 
+    /// Where the figures go.
     pub fn figures_dir(&self) -> PathBuf {
         self.root.join("figures")
     }

@@ -3,6 +3,8 @@
 //! plotters), over an experiment directory (`layout`). The `gaitmap-experiments` binary is a
 //! thin command line over them.
 
+#![warn(missing_docs)]
+
 pub mod adaptation;
 pub mod cli;
 pub mod figures;

@@ -14,7 +14,9 @@ use std::process::Command;
 /// Which maps to build.
 #[derive(Clone, Debug)]
 pub struct MapPlan {
+    /// Map sizes (niches).
     pub sizes: Vec<usize>,
+    /// Maps per size (seeds 1..=repeats).
     pub repeats: u64,
     /// Further flags for `gaitmap-master run` (a preset, a budget, workers, ...).
     pub run_flags: Vec<String>,
@@ -36,9 +38,13 @@ pub enum Launcher {
 /// What happened to one map.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum MapStep {
+    /// Its summary existed: skipped.
     AlreadyFinished,
+    /// Built here from the start.
     Built,
+    /// An interrupted run, resumed here to the end.
     Resumed,
+    /// Handed to the cluster (the scheduler's answer).
     Submitted(String),
 }
 

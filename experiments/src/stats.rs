@@ -5,12 +5,17 @@
 /// The outcome of a Welch test of sample a against sample b.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Welch {
+    /// Size of sample a.
     pub n_a: usize,
+    /// Size of sample b.
     pub n_b: usize,
+    /// Mean of a.
     pub mean_a: f64,
+    /// Mean of b.
     pub mean_b: f64,
     /// Positive when a's mean is larger.
     pub t: f64,
+    /// Welch-Satterthwaite degrees of freedom.
     pub df: f64,
     /// Two-sided.
     pub p: f64,
@@ -217,10 +222,15 @@ mod tests {
 /// One line of the statistics report.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comparison {
+    /// The quantity compared, with its unit.
     pub what: String,
+    /// The scenario or scenarios pooled.
     pub scenario: String,
+    /// Sample a.
     pub group_a: String,
+    /// Sample b.
     pub group_b: String,
+    /// The test; none when a sample has fewer than two values or neither varies.
     pub welch: Option<Welch>,
 }
 

@@ -1,6 +1,8 @@
 //! Helpers for the end-to-end tests in `tests/`: finding the built binaries, free loopback
 //! ports, and child processes that are killed when a test ends.
 
+#![warn(missing_docs)]
+
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -70,6 +72,7 @@ pub fn scratch(name: &str) -> Scratch {
 
 /// A child process killed (SIGKILL) when dropped.
 pub struct Process {
+    /// The running child.
     pub child: Child,
 }
 
@@ -193,6 +196,7 @@ pub fn user_cvt_cache() -> PathBuf {
 /// 40,000 niches from the user's CVT cache, no archive dump before the end, serving workers and
 /// HTTP on free loopback ports; ready (listening) when returned.
 pub struct BenchMaster {
+    /// The master process.
     pub process: Process,
     /// The evaluation and archive services' port.
     pub port: u16,

@@ -8,6 +8,7 @@ use plotters::prelude::*;
 
 /// The values of one group (a map size) in every category.
 pub struct BoxGroup {
+    /// The legend label.
     pub label: String,
     /// One list of values per category (may be empty).
     pub values: Vec<Vec<f64>>,
@@ -15,9 +16,13 @@ pub struct BoxGroup {
 
 /// One chart of box plots.
 pub struct BoxPanel {
+    /// The chart's title.
     pub title: String,
+    /// The value axis' label.
     pub y_label: String,
+    /// The categories along the x axis.
     pub categories: Vec<String>,
+    /// The groups, side by side in each category.
     pub groups: Vec<BoxGroup>,
     /// A marker per category, with its legend label.
     pub markers: Option<(String, Vec<Option<f64>>)>,
@@ -25,7 +30,9 @@ pub struct BoxPanel {
 
 /// Panels side by side under one title.
 pub struct BoxesFigure {
+    /// The figure's title.
     pub title: String,
+    /// The charts, left to right.
     pub panels: Vec<BoxPanel>,
 }
 

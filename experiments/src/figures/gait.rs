@@ -8,9 +8,11 @@ use plotters::prelude::*;
 
 /// Each foot's ground contact per physics step.
 pub struct GaitDiagram {
+    /// The figure's title.
     pub title: String,
     /// Seconds per step.
     pub dt: f64,
+    /// Which feet touch the ground, per step.
     pub contacts: Vec<[bool; LEG_COUNT]>,
     /// Legs (index 0 = leg 1) that are failed, labelled as such.
     pub failed: [bool; LEG_COUNT],
@@ -18,7 +20,9 @@ pub struct GaitDiagram {
 
 /// The base's (x, y) per step.
 pub struct PathFigure {
+    /// The figure's title.
     pub title: String,
+    /// World (x, y) per step, m.
     pub path: Vec<(f64, f64)>,
 }
 

@@ -8,13 +8,17 @@ use plotters::prelude::*;
 
 /// The logs of the maps of one size.
 pub struct SizeSeries {
+    /// The maps' niches.
     pub niches: usize,
     /// Seconds per evaluation (performances are metres per this long).
     pub duration: f64,
+    /// One log per map.
     pub logs: Vec<Vec<LogEntry>>,
 }
 
+/// Max and mean speed and coverage over evaluations, one colour per map size.
 pub struct ProgressFigure {
+    /// The sizes, smallest first.
     pub sizes: Vec<SizeSeries>,
 }
 
