@@ -30,7 +30,9 @@ def modules(src):
 
 
 def imports(module, path, mods):
-    text = open(path).read().split("#[cfg(test)]")[0]
+    # The inline test module (at the end of a file) may use anything; declarations of test-only
+    # modules elsewhere (`#[cfg(test)] mod fidelity;`) are not imports.
+    text = re.split(r"#\[cfg\(test\)\]\s*mod \w+ \{", open(path).read())[0]
     deps = set()
     for base, rest in re.findall(r"\b(crate|super|self)((?:::\w+)+)", text):
         start = {"crate": [], "super": list(module[:-1]), "self": list(module)}[base]

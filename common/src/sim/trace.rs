@@ -54,6 +54,7 @@ mod tests {
             joints: [[0.1; 3]; LEG_COUNT],
             targets: [[0.2; 3]; LEG_COUNT],
             feet: [true, false, true, false, true, false],
+            links: Vec::new(),
         };
         let mut row = Vec::new();
         write_row(&mut row, &record).unwrap();

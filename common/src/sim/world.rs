@@ -2,7 +2,7 @@
 //! plane, friction and damping, the contact filtering of the spec, and the velocity servos.
 //! A world is built per evaluation and owns nothing that outlives it.
 
-use super::SimSettings;
+use super::settings::SimSettings;
 use crate::hexapod::robot::{JointKind, JointLimits, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
@@ -85,6 +85,28 @@ pub struct World {
     failed: [bool; LEG_COUNT],
     /// Part of every collider, indexed by the collider handle's index.
     parts: Vec<Option<Part>>,
+    /// Every link's rigid body and part, in the URDF's link order.
+    links: Vec<(RigidBodyHandle, Part)>,
+}
+
+/// One collision shape of a link, in the link body's frame: what a replay draws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkShape {
+    /// The link (index into [`World::link_poses`]).
+    pub link: usize,
+    /// `box` (`size` holds the half extents), `cylinder` (radius, half height, along the
+    /// local y axis) or `sphere` (radius).
+    pub kind: &'static str,
+    /// The shape's dimensions, m.
+    pub size: Vec<f32>,
+    /// Its pose in the link's frame: x, y, z, then the rotation quaternion x, y, z, w.
+    pub pose: [f32; 7],
+}
+
+/// A pose as x, y, z and quaternion x, y, z, w.
+fn pose_array(pose: &Pose) -> [f32; 7] {
+    let (t, r) = (pose.translation, pose.rotation);
+    [t.x, t.y, t.z, r.x, r.y, r.z, r.w]
 }
 
 impl World {
@@ -156,6 +178,12 @@ impl World {
         );
 
         let mut parts = Vec::new();
+        let links = handles
+            .links
+            .iter()
+            .zip(&link_parts)
+            .map(|(link, part)| (link.body, *part))
+            .collect();
         for (link, part) in handles.links.iter().zip(&link_parts) {
             for collider in &link.colliders {
                 record_part(&mut parts, collider.handle, *part);
@@ -206,6 +234,7 @@ impl World {
             servos,
             failed: *failed,
             parts,
+            links,
         };
         world.pose_joints(initial, settings);
         world
@@ -274,6 +303,48 @@ impl World {
                     .set_motor_velocity(JointAxis::AngX, velocity as Real, damping);
             }
         }
+    }
+
+    /// Every link's part, in the order of [`World::link_poses`].
+    pub fn link_parts(&self) -> Vec<Part> {
+        self.links.iter().map(|(_, part)| *part).collect()
+    }
+
+    /// Every link body's world pose now (x, y, z, quaternion x, y, z, w).
+    pub fn link_poses(&self) -> Vec<[f32; 7]> {
+        self.links
+            .iter()
+            .map(|(body, _)| pose_array(self.physics.bodies[*body].position()))
+            .collect()
+    }
+
+    /// The collision shapes of every link, in their link's frame.
+    pub fn link_shapes(&self) -> Vec<LinkShape> {
+        let mut shapes = Vec::new();
+        for (index, (body, _)) in self.links.iter().enumerate() {
+            for &collider in self.physics.bodies[*body].colliders() {
+                let collider = &self.physics.colliders[collider];
+                let shape = collider.shape();
+                let (kind, size) = if let Some(b) = shape.as_cuboid() {
+                    ("box", b.half_extents.to_array().to_vec())
+                } else if let Some(c) = shape.as_cylinder() {
+                    ("cylinder", vec![c.radius, c.half_height])
+                } else if let Some(b) = shape.as_ball() {
+                    ("sphere", vec![b.radius])
+                } else {
+                    continue;
+                };
+                shapes.push(LinkShape {
+                    link: index,
+                    kind,
+                    size,
+                    pose: collider
+                        .position_wrt_parent()
+                        .map_or([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], pose_array),
+                });
+            }
+        }
+        shapes
     }
 
     /// The part a collider belongs to.
