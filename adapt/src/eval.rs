@@ -2,6 +2,7 @@
 //! or every damage combination of a scenario (a table), run on all cores.
 
 use crate::gait::{GaitChoice, InfeasibleGait};
+use crate::replay::Recorder;
 use anyhow::{Context, Result};
 use clap::Args;
 use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
@@ -28,6 +29,9 @@ pub struct EvalArgs {
     /// Write a per-step CSV trace of the evaluation here (not with --scenario).
     #[arg(long, conflicts_with = "scenario")]
     trace: Option<PathBuf>,
+    /// Write a self-contained HTML page here that replays the walk in 3-D (not with --scenario).
+    #[arg(long, conflicts_with = "scenario")]
+    replay: Option<PathBuf>,
 }
 
 /// A clap parser for an evaluation's length: up to an hour of simulated walking.
@@ -55,27 +59,10 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         _ => Mode::MapBuilding,
     };
     let start = Instant::now();
-    let evaluation = match &args.trace {
-        None => sim.evaluate(&genome, mode),
-        Some(path) => {
-            let mut file = AtomicFile::create(path)?;
-            let mut out = BufWriter::new(&mut file);
-            trace::write_header(&mut out)?;
-            let mut error = None;
-            let evaluation = sim.evaluate_traced(&genome, mode, |record| {
-                if error.is_none() {
-                    error = trace::write_row(&mut out, record).err();
-                }
-            });
-            if let Some(e) = error {
-                return Err(e)
-                    .with_context(|| format!("cannot write the trace {}", path.display()));
-            }
-            out.flush()?;
-            drop(out);
-            file.commit()?;
-            evaluation
-        }
+    let evaluation = if args.trace.is_none() && args.replay.is_none() {
+        sim.evaluate(&genome, mode)
+    } else {
+        recorded(args, &sim, &genome, mode)?
     };
     let wall = start.elapsed().as_secs_f64();
     if let Termination::Infeasible(why) = evaluation.termination {
@@ -92,6 +79,44 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     );
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())
+}
+
+/// One evaluation with its CSV trace and/or its replay page written as asked.
+fn recorded(args: &EvalArgs, sim: &Simulator, genome: &Genome, mode: Mode) -> Result<Evaluation> {
+    let mut csv = match &args.trace {
+        Some(path) => {
+            let mut file = AtomicFile::create(path)?;
+            trace::write_header(&mut file)
+                .with_context(|| format!("cannot write the trace {}", path.display()))?;
+            Some((BufWriter::new(file), path))
+        }
+        None => None,
+    };
+    let mut replay = args.replay.as_ref().map(|_| Recorder::default());
+    let mut error = None;
+    let evaluation = sim.evaluate_traced(genome, mode, |record| {
+        if let Some((out, _)) = csv.as_mut() {
+            if error.is_none() {
+                error = trace::write_row(out, record).err();
+            }
+        }
+        if let Some(replay) = replay.as_mut() {
+            replay.record(record);
+        }
+    });
+    if let Some((out, path)) = csv {
+        let written = match error {
+            Some(e) => Err(e),
+            None => out.into_inner().map_err(|e| e.into_error()),
+        };
+        let file = written.with_context(|| format!("cannot write the trace {}", path.display()))?;
+        file.commit()?;
+    }
+    if let (Some(replay), Some(path)) = (replay, &args.replay) {
+        let failed = args.failed_legs.unwrap_or_default();
+        replay.write(path, sim, &args.gait.label(), failed, &evaluation)?;
+    }
+    Ok(evaluation)
 }
 
 fn report(

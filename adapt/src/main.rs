@@ -6,6 +6,7 @@ mod eval;
 mod gait;
 mod manual;
 mod map_source;
+mod replay;
 mod session;
 
 use clap::{Parser, Subcommand};

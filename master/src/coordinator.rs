@@ -24,6 +24,27 @@ pub struct WorkerRecord {
     /// False from the moment its Attach stream drops until it attaches again: a lease asked for
     /// before the drop (a long poll of a process that died) must not take chunks.
     pub attached: bool,
+    /// When it joined.
+    pub joined: Instant,
+}
+
+/// A worker as the status page shows it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct WorkerStatus {
+    /// Its id.
+    pub id: u64,
+    /// The name it joined with.
+    pub name: String,
+    /// Its evaluation threads.
+    pub threads: u32,
+    /// Genomes it returned.
+    pub evaluated: u64,
+    /// Genomes per second since it joined.
+    pub evaluations_per_second: f64,
+    /// Chunks it holds now.
+    pub leased_chunks: usize,
+    /// Whether its Attach stream is open (always true for in-process workers).
+    pub attached: bool,
 }
 
 /// Why a worker cannot join.
@@ -150,6 +171,7 @@ impl Coordinator {
                 threads,
                 attached: true,
                 evaluated: 0,
+                joined: Instant::now(),
             },
         );
         tracing::info!(worker = id, name, threads, "worker joined");
@@ -313,6 +335,28 @@ impl Coordinator {
     /// Registered workers.
     pub fn worker_count(&self) -> usize {
         self.lock().workers.len()
+    }
+
+    /// Every registered worker, by id.
+    pub fn workers(&self) -> Vec<WorkerStatus> {
+        let s = self.lock();
+        let now = Instant::now();
+        let mut workers: Vec<WorkerStatus> = s
+            .workers
+            .iter()
+            .map(|(&id, w)| WorkerStatus {
+                id,
+                name: w.name.clone(),
+                threads: w.threads,
+                evaluated: w.evaluated,
+                evaluations_per_second: w.evaluated as f64
+                    / now.duration_since(w.joined).as_secs_f64().max(1e-3),
+                leased_chunks: s.dispatcher.held_by(id, now),
+                attached: w.attached,
+            })
+            .collect();
+        workers.sort_by_key(|w| w.id);
+        workers
     }
 
     /// Malformed submissions so far.

@@ -5,7 +5,9 @@
 //! the final archive dump do not count. Prints figures only.
 //!
 //! Run: `cargo bench -p gaitmap-e2e --bench dispatch` (after `cargo build --release --workspace`,
-//! which builds gaitmap-master and gaitmap-worker).
+//! which builds gaitmap-master and gaitmap-worker). With `-- --page`, every configuration runs
+//! twice, without and then with the live map page open in headless Chromium (Debian's chromium
+//! package), to show what the page costs the master.
 
 use gaitmap_e2e::{binary, http_get, process_figures, scratch, BenchMaster, Process};
 use std::time::{Duration, Instant};
@@ -18,12 +20,38 @@ fn evaluations(http: u16) -> Option<u64> {
     serde_json::from_str::<serde_json::Value>(&body).ok()?["evaluations"].as_u64()
 }
 
+/// Headless Chromium showing the page at `url` until it is dropped.
+fn open_page(url: &str, dir: &std::path::Path) -> Process {
+    let profile = dir.join("chromium-profile");
+    let profile = format!("--user-data-dir={}", profile.display());
+    Process::start(
+        std::path::Path::new("/usr/bin/chromium"),
+        &[
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--remote-debugging-port=0",
+            &profile,
+            url,
+        ],
+        &dir.join("chromium.log"),
+    )
+}
+
 fn main() {
     let budget = 2_000_000u64;
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let pages: &[bool] = if std::env::args().any(|a| a == "--page") {
+        &[false, true]
+    } else {
+        &[false]
+    };
     println!("dispatch benchmark on {cpus} cores; the goal is {GOAL:.0} evaluations/s");
     for scheduling in ["generational", "pipelined"] {
-        for workers in [2usize, 4] {
+        for (workers, &page) in [2usize, 4]
+            .into_iter()
+            .flat_map(|w| pages.iter().map(move |p| (w, p)))
+        {
             let dir = scratch(&format!("dispatch-{scheduling}-{workers}"));
             let BenchMaster {
                 process: mut master,
@@ -41,6 +69,7 @@ fn main() {
                     )
                 })
                 .collect();
+            let _page = page.then(|| open_page(&format!("http://127.0.0.1:{http}/"), &dir));
             let pid = master.child.id();
             let (mut peak_kb, mut first, mut last) = (0u64, None, None);
             while master.child.try_wait().unwrap().is_none() {
@@ -64,8 +93,9 @@ fn main() {
             };
             println!(
                 "  {scheduling:>12}, {workers} worker processes x 1 thread, 40000 niches, batches \
-                 of 2390 in chunks of 10, {budget} instant evaluations: {rate:.0} evaluations/s \
+                 of 2390 in chunks of 10, {budget} instant evaluations{}: {rate:.0} evaluations/s \
                  ({:.0} % of the goal); master peak RSS {:.1} MB",
+                if page { ", the map page open" } else { "" },
                 100.0 * rate / GOAL,
                 peak_kb as f64 / 1024.0
             );

@@ -195,7 +195,30 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
         "--centroids",
         centroids.to_str().unwrap(),
     ]);
-    let local = json(&adapt(&args, ""));
+    let replay = dir.join("best.html");
+    let mut with_replay = args.clone();
+    with_replay.extend(["--replay", replay.to_str().unwrap()]);
+    let local = json(&adapt(&with_replay, ""));
+    // The replay is the best gait's 1-s walk under the session's damage: 240 steps of 19 links.
+    let page = std::fs::read_to_string(&replay).expect("the replay was written");
+    let data = page
+        .split_once("const DATA = ")
+        .and_then(|(_, rest)| rest.split_once(";\n"))
+        .expect("the page holds its walk")
+        .0;
+    let data: serde_json::Value = serde_json::from_str(data).expect("the walk is JSON");
+    assert_eq!(data["frames"].as_array().unwrap().len(), 240);
+    assert_eq!(data["links"].as_array().unwrap().len(), 19);
+    assert_eq!(data["summary"]["failed_legs"], serde_json::json!([1, 4]));
+    let title = format!("niche {},", local["best"]["niche"]);
+    assert!(
+        data["summary"]["title"]
+            .as_str()
+            .unwrap()
+            .starts_with(&title),
+        "{}",
+        data["summary"]
+    );
     let adapted = local["best"]["speed_m_per_s"].as_f64().unwrap();
     let tripod = local["tripod_speed_m_per_s"].as_f64().unwrap();
     assert!(

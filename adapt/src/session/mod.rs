@@ -9,10 +9,12 @@ pub mod report;
 
 use crate::manual::Operator;
 use crate::map_source::MapArgs;
+use crate::replay::write_replay;
 use anyhow::{bail, Result};
 use clap::Args;
 use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
 use gaitmap_common::hexapod::gaits::ReferenceGait;
+use gaitmap_common::hexapod::genome::Genome;
 use gaitmap_common::mboa::driver::{self, Ending, Event, Replayed, SimRunner, TrialRunner};
 use gaitmap_common::mboa::{AdaptationMap, Bonus, GpInputs, Mboa, MboaSettings, Preset, StopTest};
 use gaitmap_common::sim::{SimSettings, Simulator};
@@ -118,6 +120,10 @@ pub struct RunArgs {
     /// Print the final report as JSON.
     #[arg(long)]
     json: bool,
+    /// Write a self-contained HTML page here that replays the best gait's walk in 3-D, simulated
+    /// under the session's damage (not with --scenario).
+    #[arg(long, conflicts_with = "scenario")]
+    replay: Option<PathBuf>,
     /// Threads for --scenario (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -178,9 +184,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             };
             match path {
                 Some(p) => (header, Vec::new(), p),
-                None => {
-                    return single_session(&map, header, &[], None, &args.map.flags(), args.json)
-                }
+                None => return single_session(&map, header, &[], None, args),
             }
         }
     };
@@ -190,14 +194,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         SessionLog::create(&log_path, &header)?
     };
     eprintln!("session log: {}", log_path.display());
-    single_session(
-        &map,
-        header,
-        &replay,
-        Some((&mut log, &log_path)),
-        &args.map.flags(),
-        args.json,
-    )
+    single_session(&map, header, &replay, Some((&mut log, &log_path)), args)
 }
 
 /// A session through the M-BOA driver, every trial and the end appended to `log` if given.
@@ -252,9 +249,9 @@ fn single_session(
     header: Header,
     replay: &[TrialRecord],
     log: Option<(&mut SessionLog, &Path)>,
-    map_flags: &str,
-    json: bool,
+    args: &RunArgs,
 ) -> Result<()> {
+    let map_flags = args.map.flags();
     let failed = failed_of(&header);
     let (log, log_path) = match log {
         Some((log, path)) => (Some(log), Some(path)),
@@ -296,7 +293,18 @@ fn single_session(
             } else {
                 None
             };
-            SessionReport::new(&mboa, map, &reason, failed, header.duration_s, tripod).print(json)
+            let report = SessionReport::new(&mboa, map, &reason, failed, header.duration_s, tripod);
+            if let Some(path) = &args.replay {
+                let sim = Simulator::new(SimSettings {
+                    duration: header.duration_s,
+                    ..SimSettings::default()
+                })?;
+                let genome = Genome::new(&report.best.genome)?;
+                let title = format!("niche {}, the best gait of the session", report.best.niche);
+                write_replay(path, &sim, &genome, failed, &title)?;
+                eprintln!("replay of the best gait: {}", path.display());
+            }
+            report.print(args.json)
         }
     }
 }

@@ -65,7 +65,8 @@ pub struct WorkerArgs {
     /// (e.g. 127.0.0.1:50051). With it, no in-process workers run unless --local-workers says so.
     #[arg(long)]
     listen: Option<std::net::SocketAddr>,
-    /// Serve /metrics (Prometheus) and /status (JSON) over HTTP here, e.g. 127.0.0.1:9090.
+    /// Serve the live map page (/), /metrics (Prometheus) and /status (JSON) over HTTP here,
+    /// e.g. 127.0.0.1:9090.
     #[arg(long)]
     http: Option<std::net::SocketAddr>,
     /// In-process worker threads (default: all cores without --listen, none with it).

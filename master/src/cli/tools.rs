@@ -24,6 +24,9 @@ pub struct ServeArgs {
     /// Where to listen.
     #[arg(long, default_value = "127.0.0.1:50051")]
     listen: std::net::SocketAddr,
+    /// Serve the map page, /metrics and /status over HTTP here too, e.g. 127.0.0.1:9090.
+    #[arg(long)]
+    http: Option<std::net::SocketAddr>,
     #[command(flatten)]
     access: AccessArgs,
 }
@@ -96,7 +99,7 @@ pub(super) fn status(args: &StatusArgs) -> Result<()> {
 pub(super) fn serve(args: &ServeArgs, stop: &AtomicBool) -> Result<()> {
     let access = args.access.load(Some(args.listen))?;
     let archive = serve::load_map(&args.map, args.centroids.as_deref())?;
-    serve::serve(archive, args.listen, access, stop)
+    serve::serve(archive, args.listen, args.http, access, stop)
 }
 
 pub(super) fn cvt(args: &CvtArgs) -> Result<()> {

@@ -1,56 +1,140 @@
-//! The HTTP endpoints beside the gRPC services: `/metrics` in the Prometheus text format and
-//! `/status` as JSON (evaluations, evaluations per second, archive size, best and mean
-//! performance, workers, ETA). Read-only.
+//! The HTTP endpoints beside the gRPC services: the live map page at `/` (the project's own
+//! HTML and script, embedded in the binary), `/metrics` in the Prometheus text format, and the
+//! JSON the page reads: `/status` (evaluations, rate, ETA, archive, workers, last checkpoint),
+//! `/map.json` (the filled niches and their performances, the centroids on request),
+//! `/elite/N`, `/progress.json` (this session's curves) and `/archive.dat` (the map in the
+//! reference text format). Read-only. When the master has a token, every endpoint but the page
+//! itself wants it as a bearer token, as the gRPC services do.
 
 use crate::coordinator::Coordinator;
+use crate::run::config::Scheduling;
 use crate::run::live::LiveMap;
 use anyhow::{Context, Result};
+use gaitmap_proto::token::Token;
 use http_body_util::Full;
 use hyper::body::Bytes;
 use hyper::{Request, Response, StatusCode};
 use std::convert::Infallible;
+use std::fmt::Write as _;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// The live map page: markup, style and script in one file, so it works offline.
+const PAGE: &str = include_str!("page.html");
+
+/// Most points of the progress curves one request returns.
+const PROGRESS_POINTS: usize = 2000;
+
 /// What the endpoints report from.
 #[derive(Clone)]
 pub struct Sources {
-    /// The map being built.
+    /// The map being built (or served).
     pub map: Arc<LiveMap>,
-    /// The workers and their leases.
-    pub coordinator: Arc<Coordinator>,
+    /// The workers and their leases; none when a finished map is served.
+    pub coordinator: Option<Arc<Coordinator>>,
     /// Evaluations already done when this session started (a resumed run).
     pub evaluations_at_start: u64,
     /// When this session started.
     pub started: Instant,
     /// Evaluations the whole run makes.
     pub total_evaluations: u64,
+    /// How generations are scheduled (none when a finished map is served).
+    pub scheduling: Option<Scheduling>,
+    /// Seconds of walking per evaluation, when performances are metres (the hexapod).
+    pub duration: Option<f64>,
+    /// The token every request for data must carry, if the master has one.
+    pub token: Option<Token>,
 }
 
 impl Sources {
-    /// The numbers both endpoints show.
+    /// The numbers the page and `/metrics` show.
     pub fn status(&self) -> serde_json::Value {
         let p = self.map.read();
         let stats = p.archive().stats();
         let elapsed = self.started.elapsed().as_secs_f64();
         let rate = (p.evaluations() - self.evaluations_at_start) as f64 / elapsed.max(1e-9);
         let remaining = self.total_evaluations.saturating_sub(p.evaluations()) as f64;
+        let workers = self
+            .coordinator
+            .as_ref()
+            .map(|c| c.workers())
+            .unwrap_or_default();
+        let best = p.archive().filled().iter().copied().max_by(|&a, &b| {
+            let perf = |n: u32| p.archive().performance(n as usize).unwrap_or(f64::MIN);
+            perf(a).total_cmp(&perf(b))
+        });
         serde_json::json!({
             "evaluations": p.evaluations(),
             "total_evaluations": self.total_evaluations,
             "generation": p.generation(),
             "evaluations_per_second": rate,
-            "eta_seconds": if rate > 0.0 { Some(remaining / rate) } else { None },
+            "eta_seconds": if rate > 0.0 && !p.finished { Some(remaining / rate) } else { None },
             "niches": p.archive().niches(),
             "elites": stats.size,
             "max_performance": if stats.size > 0 { Some(stats.max) } else { None },
             "mean_performance": if stats.size > 0 { Some(stats.mean) } else { None },
             "qd_score": stats.qd_score,
-            "workers": self.coordinator.worker_count(),
-            "rejected_results": self.coordinator.rejected(),
+            "best_niche": best,
+            "workers": workers.len(),
+            "worker_list": workers,
+            "rejected_results": self.coordinator.as_ref().map_or(0, |c| c.rejected()),
+            "scheduling": self.scheduling,
+            "duration_s": self.duration,
+            "last_checkpoint": self.map.last_checkpoint(),
             "finished": p.finished,
         })
+    }
+
+    /// The filled niches (ascending) with their performances, and the centroids if asked for.
+    fn map_json(&self, centroids: bool) -> String {
+        let p = self.map.read();
+        let archive = p.archive();
+        let mut filled: Vec<u32> = archive.filled().to_vec();
+        filled.sort_unstable();
+        let mut out = format!(
+            "{{\"niches\":{},\"dim\":{},\"evaluations\":{},\"filled\":[",
+            archive.niches(),
+            archive.centroids().dim,
+            p.evaluations()
+        );
+        join(&mut out, filled.iter(), |out, n| {
+            let _ = write!(out, "{n}");
+        });
+        out.push_str("],\"performance\":[");
+        join(&mut out, filled.iter(), |out, &n| {
+            let _ = write!(out, "{}", archive.performance(n as usize).unwrap_or(0.0));
+        });
+        out.push(']');
+        if centroids {
+            out.push_str(",\"centroids\":[");
+            let all = (0..archive.niches()).flat_map(|i| archive.centroids().centroid(i));
+            join(&mut out, all, |out, v| {
+                let _ = write!(out, "{v:.4}");
+            });
+            out.push(']');
+        }
+        out.push('}');
+        out
+    }
+
+    /// One niche's elite, or None when it is empty or does not exist.
+    fn elite_json(&self, niche: usize) -> Option<String> {
+        let p = self.map.read();
+        let archive = p.archive();
+        let elite = (niche < archive.niches())
+            .then(|| archive.elite(niche))
+            .flatten()?;
+        Some(
+            serde_json::json!({
+                "niche": niche,
+                "performance": elite.performance,
+                "centroid": archive.centroids().centroid(niche),
+                "descriptor": elite.descriptor,
+                "genome": elite.genome,
+            })
+            .to_string(),
+        )
     }
 
     /// The Prometheus text exposition.
@@ -129,33 +213,103 @@ impl Sources {
     }
 }
 
+/// Writes `items` separated by commas.
+fn join<T>(out: &mut String, items: impl Iterator<Item = T>, mut each: impl FnMut(&mut String, T)) {
+    for (i, item) in items.enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        each(out, item);
+    }
+}
+
+/// Whether the request carries the master's token (or the master has none).
+fn authorised(sources: &Sources, request: &Request<hyper::body::Incoming>) -> bool {
+    let Some(token) = &sources.token else {
+        return true;
+    };
+    request
+        .headers()
+        .get("authorization")
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| token.accepts(v))
+}
+
 async fn respond(
     sources: Arc<Sources>,
     request: Request<hyper::body::Incoming>,
 ) -> Result<Response<Full<Bytes>>, Infallible> {
-    let (status, kind, body) = match request.uri().path() {
-        "/metrics" => (
-            StatusCode::OK,
-            "text/plain; version=0.0.4",
-            sources.metrics(),
-        ),
-        "/status" => (
-            StatusCode::OK,
-            "application/json",
-            sources.status().to_string() + "\n",
-        ),
-        _ => (
-            StatusCode::NOT_FOUND,
+    let path = request.uri().path().to_string();
+    let query = request.uri().query().unwrap_or_default().to_string();
+    const JSON: &str = "application/json";
+    let (status, kind, body) = if path == "/" || path == "/index.html" {
+        (StatusCode::OK, "text/html; charset=utf-8", PAGE.to_string())
+    } else if !authorised(&sources, &request) {
+        (
+            StatusCode::UNAUTHORIZED,
             "text/plain",
-            "try /metrics or /status\n".to_string(),
-        ),
+            "missing or wrong token: send the master's token as `Authorization: Bearer TOKEN`\n"
+                .to_string(),
+        )
+    } else {
+        match path.as_str() {
+            "/metrics" => (
+                StatusCode::OK,
+                "text/plain; version=0.0.4",
+                sources.metrics(),
+            ),
+            "/status" => (StatusCode::OK, JSON, sources.status().to_string() + "\n"),
+            "/map.json" => (
+                StatusCode::OK,
+                JSON,
+                sources.map_json(query.split('&').any(|q| q == "centroids=1")),
+            ),
+            "/progress.json" => (
+                StatusCode::OK,
+                JSON,
+                serde_json::to_string(&sources.map.progress(PROGRESS_POINTS))
+                    .unwrap_or_else(|_| "[]".into()),
+            ),
+            "/archive.dat" => (
+                StatusCode::OK,
+                "text/plain; charset=utf-8",
+                sources.map.read().archive().to_text(),
+            ),
+            elite if elite.starts_with("/elite/") => {
+                match elite["/elite/".len()..]
+                    .parse::<usize>()
+                    .ok()
+                    .and_then(|n| sources.elite_json(n))
+                {
+                    Some(json) => (StatusCode::OK, JSON, json),
+                    None => (
+                        StatusCode::NOT_FOUND,
+                        "text/plain",
+                        "no such elite: /elite/N takes a filled niche's number\n".to_string(),
+                    ),
+                }
+            }
+            _ => (
+                StatusCode::NOT_FOUND,
+                "text/plain",
+                "try /, /metrics, /status, /map.json, /progress.json, /elite/N or /archive.dat\n"
+                    .to_string(),
+            ),
+        }
     };
-    let response = Response::builder()
+    let mut response = Response::builder()
         .status(status)
         .header("content-type", kind)
+        .header("cache-control", "no-store");
+    if path == "/archive.dat" && status == StatusCode::OK {
+        response = response.header(
+            "content-disposition",
+            "attachment; filename=\"archive.dat\"",
+        );
+    }
+    Ok(response
         .body(Full::new(Bytes::from(body)))
-        .expect("a static response is valid");
-    Ok(response)
+        .expect("a static response is valid"))
 }
 
 /// Serves the endpoints on `addr` from a thread of its own until the process exits.
@@ -190,6 +344,6 @@ pub fn spawn(addr: SocketAddr, sources: Sources) -> Result<()> {
             }
         });
     });
-    tracing::info!(%addr, "serving /metrics and /status");
+    tracing::info!(%addr, "serving the map page, /metrics and /status over HTTP");
     Ok(())
 }

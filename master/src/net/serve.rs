@@ -1,7 +1,7 @@
 //! `gaitmap-master serve MAP`: serves a finished map through the archive service, so adaptation
 //! clients can read it remotely (a binary archive, or a reference text map with its centroids).
 
-use crate::net::server;
+use crate::net::{http, server};
 use crate::run::live::LiveMap;
 use anyhow::{bail, Result};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
@@ -29,15 +29,32 @@ pub fn load_map(map: &Path, centroids: Option<&Path>) -> Result<Archive> {
     }
 }
 
-/// Serves `archive` on `addr` until `stop` is raised.
+/// Serves `archive` on `addr` (and the map page and its JSON on `http`, if given) until `stop`
+/// is raised.
 pub fn serve(
     archive: Archive,
     addr: SocketAddr,
+    http: Option<SocketAddr>,
     access: crate::net::auth::Access,
     stop: &AtomicBool,
 ) -> Result<()> {
     let elites = archive.len();
     let map = Arc::new(LiveMap::new(MapElites::finished(archive), true));
+    if let Some(http) = http {
+        http::spawn(
+            http,
+            http::Sources {
+                map: map.clone(),
+                coordinator: None,
+                evaluations_at_start: 0,
+                started: std::time::Instant::now(),
+                total_evaluations: 0,
+                scheduling: None,
+                duration: None,
+                token: access.token.clone(),
+            },
+        )?;
+    }
     let _server = server::spawn(addr, None, access, map, String::new())?;
     println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");
     while !stop.load(Ordering::SeqCst) {

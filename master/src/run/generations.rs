@@ -4,7 +4,7 @@
 //! in-process workers run beside it for as long as it runs.
 
 use super::checkpoint;
-use super::config::RunConfig;
+use super::config::{RunConfig, Task};
 use super::directory::RunDir;
 use super::live::LiveMap;
 use super::progress::GenerationProgress;
@@ -88,10 +88,13 @@ pub(super) fn drive(
             addr,
             http::Sources {
                 map: map.clone(),
-                coordinator: coordinator.clone(),
+                coordinator: Some(coordinator.clone()),
                 evaluations_at_start,
                 started: Instant::now(),
                 total_evaluations: config.engine.total_evaluations(),
+                scheduling: Some(config.scheduling),
+                duration: (config.task == Task::Hexapod).then_some(config.duration),
+                token: workers.access.token.clone(),
             },
         )?;
     }
@@ -227,6 +230,8 @@ impl Loop<'_> {
                 last_checkpoint = Instant::now();
             }
             drop(view);
+            self.map
+                .record_generation(report.evaluations, &report.stats);
             self.progress.generation(report.evaluations, &report.stats);
         }
     }
@@ -247,11 +252,13 @@ impl Loop<'_> {
 
     /// A checkpoint of `engine` and the generations in flight.
     fn save(&self, engine: &MapElites) -> Result<PathBuf> {
-        checkpoint::save(
+        let path = checkpoint::save(
             self.run_dir,
             engine,
             self.coordinator.genomes_in_flight(),
             self.fingerprint,
-        )
+        )?;
+        self.map.record_checkpoint(&path);
+        Ok(path)
     }
 }
