@@ -205,7 +205,7 @@ mod tests {
         let row = |what: &str, scenario: &str, a: &str| {
             rows.iter()
                 .find(|c| c.what == what && c.scenario == scenario && c.group_a == a)
-                .and_then(|c| c.welch.clone())
+                .and_then(|c| c.welch)
                 .unwrap_or_else(|| panic!("no {what} {scenario} {a} row"))
         };
         let tripod = row("speed (m/s)", "S1-S4", "adapted 100");
