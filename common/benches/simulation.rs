@@ -25,13 +25,23 @@ fn main() {
     let tripod_s = start.elapsed().as_secs_f64() / rounds as f64;
 
     let genomes = varied_genomes();
-    let start = Instant::now();
-    let mut completed = 0;
-    for genome in &genomes {
-        completed += (sim.evaluate(genome, Mode::MapBuilding).termination == Termination::Completed)
-            as usize;
-    }
-    let varied_s = start.elapsed().as_secs_f64() / genomes.len() as f64;
+    // One untimed pass, then the median of three timed ones: the first pass over a new set was
+    // seen to run up to 30 % away from the passes after it.
+    let completed = genomes
+        .iter()
+        .filter(|g| sim.evaluate(g, Mode::MapBuilding).termination == Termination::Completed)
+        .count();
+    let mut passes: Vec<f64> = (0..3)
+        .map(|_| {
+            let start = Instant::now();
+            for genome in &genomes {
+                std::hint::black_box(sim.evaluate(genome, Mode::MapBuilding));
+            }
+            start.elapsed().as_secs_f64() / genomes.len() as f64
+        })
+        .collect();
+    passes.sort_by(f64::total_cmp);
+    let varied_s = passes[1];
 
     let one = throughput(&sim, &genomes, 1);
     let two = throughput(&sim, &genomes, 2);
@@ -47,7 +57,8 @@ fn main() {
     );
     println!(
         "  {VARIED} feasible varied genomes (seed 7, tripod + noise), one core: {:.1} ms per evaluation \
-         ({completed} ran the full 5 s, the rest ended early at a collision or body contact)",
+         (median of 3 passes after a warm-up; {completed} ran the full 5 s, the rest ended early at \
+         a collision or body contact)",
         varied_s * 1e3
     );
     println!(
