@@ -30,6 +30,7 @@ fn open_page(url: &str, dir: &std::path::Path) -> Process {
             "--headless",
             "--no-sandbox",
             "--disable-gpu",
+            "--disable-dev-shm-usage",
             "--remote-debugging-port=0",
             &profile,
             url,

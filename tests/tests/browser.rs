@@ -32,6 +32,8 @@ fn browse(dir: &Path, url: &str, what: &str, budget_ms: u32) -> String {
             "--headless",
             "--no-sandbox",
             "--disable-gpu",
+            // Containers often have a small /dev/shm; Chromium then crashes without this.
+            "--disable-dev-shm-usage",
             "--hide-scrollbars",
             "--window-size=1280,860",
             &format!("--user-data-dir={}", profile.display()),
