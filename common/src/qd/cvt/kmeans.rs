@@ -149,6 +149,13 @@ fn seed_plus_plus(
             let mut new_radius = 0.0f64;
             members[j].retain(|&i| {
                 let i = i as usize;
+                // The same bound point by point: x stays unless d(c_j, new) < 2 d(x, c_j). Most
+                // members are decided here without reading their coordinates. The margin keeps
+                // rounding from ever skipping a point the distance would have moved.
+                if gap > 4.0 * nearest[i] * (1.0 + 1e-9) {
+                    new_radius = new_radius.max(nearest[i]);
+                    return true;
+                }
                 let d = squared_distance(point(i), &centre);
                 if d < nearest[i] {
                     weights.add(i, d - nearest[i]);
