@@ -6,7 +6,9 @@
 //! Ignored by plain `cargo test` (they need Chromium); `.ci/run` installs it and runs them with
 //! `cargo test --workspace --release --test browser -- --ignored`.
 
-use gaitmap_e2e::{binary, free_port, http_get, http_get_with, scratch, wait_for_port, Process};
+use gaitmap_e2e::{
+    binary, free_port, http_get, http_get_with, scratch, succeeded, wait_for_port, Process,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
@@ -244,11 +246,7 @@ fn a_replay_of_the_tripod_has_every_link_and_step_and_moves() {
         .args(["eval", "tripod", "--replay", page.to_str().unwrap()])
         .output()
         .expect("gaitmap-adapt runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let size = std::fs::metadata(&page).expect("the replay exists").len();
     assert!(size < 4_000_000, "{size} bytes for 5 s");
     let url = format!("file://{}", page.display());

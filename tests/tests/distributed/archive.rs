@@ -1,7 +1,7 @@
 //! The archive service: the map read while it is built, and a finished map served.
 
 use super::{local_run, remote_master, run_flags};
-use gaitmap_e2e::{binary, free_port, scratch, wait_for_port, Process};
+use gaitmap_e2e::{binary, free_port, scratch, succeeded, wait_for_port, Process};
 use gaitmap_proto as pb;
 use std::time::Duration;
 
@@ -84,12 +84,7 @@ fn the_archive_can_be_read_while_the_map_is_built() {
         .env_remove("GAITMAP_TOKEN")
         .output()
         .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let text = String::from_utf8_lossy(&status.stdout);
+    let text = succeeded(&status);
     assert!(text.contains("\"niches\": 200"), "{text}");
     master.kill();
 }

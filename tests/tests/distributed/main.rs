@@ -8,7 +8,7 @@ mod faults;
 mod http;
 mod scheduling;
 
-use gaitmap_e2e::{binary, wait_for_port, Process};
+use gaitmap_e2e::{binary, succeeded, wait_for_port, Process};
 use std::path::Path;
 use std::time::Duration;
 
@@ -52,11 +52,7 @@ pub fn local_run(dir: &Path, flags: &[&str]) {
         .args(&args)
         .output()
         .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    succeeded(&status);
 }
 
 /// Starts a master that waits for remote workers on `port`.
