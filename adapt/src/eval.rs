@@ -54,10 +54,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     if let Some(scenario) = args.scenario {
         return scenario_table(&sim, &genome, scenario);
     }
-    let mode = match args.failed_legs {
-        Some(failed) if failed != FailedLegs::default() => Mode::Damaged { failed: failed.0 },
-        _ => Mode::MapBuilding,
-    };
+    let mode = Mode::with_failed(args.failed_legs.unwrap_or_default());
     let start = Instant::now();
     let evaluation = if args.trace.is_none() && args.replay.is_none() {
         sim.evaluate(&genome, mode)

@@ -112,11 +112,7 @@ pub fn write_replay(
     failed: FailedLegs,
     title: &str,
 ) -> Result<Evaluation> {
-    let mode = if failed == FailedLegs::default() {
-        Mode::MapBuilding
-    } else {
-        Mode::Damaged { failed: failed.0 }
-    };
+    let mode = Mode::with_failed(failed);
     let mut recorder = Recorder::default();
     let evaluation = sim.evaluate_traced(genome, mode, |r| recorder.record(r));
     recorder.write(path, sim, title, failed, &evaluation)?;

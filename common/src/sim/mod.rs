@@ -39,6 +39,17 @@ pub enum Mode {
     },
 }
 
+impl Mode {
+    /// The evaluation for a robot with `failed` legs: map building when none failed.
+    pub fn with_failed(failed: crate::hexapod::damage::FailedLegs) -> Mode {
+        if failed == crate::hexapod::damage::FailedLegs::default() {
+            Mode::MapBuilding
+        } else {
+            Mode::Damaged { failed: failed.0 }
+        }
+    }
+}
+
 /// Why an evaluation ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Termination {
