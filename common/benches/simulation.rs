@@ -1,5 +1,8 @@
-//! Simulation benchmark: wall time of 5-s evaluations on one core (the tripod, and a fixed seeded
-//! set of feasible, varied genomes), and throughput with 1 and 2 threads. Prints figures only.
+//! Simulation benchmark: what one 5-s evaluation costs on one core (the tripod, a fixed seeded
+//! set of feasible varied genomes, and the offspring a small evolving map really breeds), the
+//! throughput with 1 and 2 threads, and beside them the fidelity figures the physics is held to
+//! (the undamaged tripod and the 21 damaged cases against the reference simulator). Prints
+//! figures only.
 //!
 //! Run: `cargo bench -p gaitmap-common --bench simulation`
 
@@ -7,22 +10,42 @@ use gaitmap_common::hexapod::controller::GaitController;
 use gaitmap_common::hexapod::gaits::ReferenceGait;
 use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
 use gaitmap_common::hexapod::robot::RobotModel;
+use gaitmap_common::qd::cvt::{Centroids, CvtParams};
+use gaitmap_common::qd::engine::{EngineConfig, Evaluator, MapElites};
+use gaitmap_common::qd::evaluators::LocalSimulator;
+use gaitmap_common::sim::reference::{
+    damaged_tripod_speeds, DAMAGED_TOLERANCE, DAMAGED_TRIPOD_SPEEDS, TRIPOD_SPEED,
+};
 use gaitmap_common::sim::{Mode, SimSettings, Simulator, Termination};
 use rand::{Rng, SeedableRng};
+use std::sync::Arc;
 use std::time::Instant;
 
 const VARIED: usize = 24;
+/// The goals of the speed issue: 10x the reference simulator's 0.388 s, and real offspring.
+const GOAL_TRIPOD_MS: f64 = 39.0;
+const GOAL_OFFSPRING_PER_S: f64 = 25.0;
 
 fn main() {
     let sim = Simulator::new(SimSettings::default()).expect("embedded robot");
+    println!(
+        "simulation benchmark ({} logical CPUs on this machine), 5-s evaluations at 240 Hz",
+        cpus()
+    );
+
     let tripod = ReferenceGait::Tripod.genome();
-    sim.evaluate(&tripod, Mode::MapBuilding); // warm caches and allocator
+    let walk = sim.evaluate(&tripod, Mode::MapBuilding); // also warms caches and allocator
     let rounds = 10;
     let start = Instant::now();
     for _ in 0..rounds {
         std::hint::black_box(sim.evaluate(&tripod, Mode::MapBuilding));
     }
     let tripod_s = start.elapsed().as_secs_f64() / rounds as f64;
+    println!(
+        "  tripod, one core: {:.1} ms per evaluation ({:.2} evaluations/s; goal <= {GOAL_TRIPOD_MS} ms)",
+        tripod_s * 1e3,
+        1.0 / tripod_s
+    );
 
     let genomes = varied_genomes();
     // One untimed pass, then the median of three timed ones: the first pass over a new set was
@@ -41,33 +64,146 @@ fn main() {
         })
         .collect();
     passes.sort_by(f64::total_cmp);
-    let varied_s = passes[1];
-
-    let one = throughput(&sim, &genomes, 1);
-    let two = throughput(&sim, &genomes, 2);
-
-    println!(
-        "simulation benchmark ({} logical CPUs on this machine), 5-s evaluations at 240 Hz",
-        cpus()
-    );
-    println!(
-        "  tripod, one core: {:.1} ms per evaluation ({:.2} evaluations/s)",
-        tripod_s * 1e3,
-        1.0 / tripod_s
-    );
     println!(
         "  {VARIED} feasible varied genomes (seed 7, tripod + noise), one core: {:.1} ms per evaluation \
          (median of 3 passes after a warm-up; {completed} ran the full 5 s, the rest ended early at \
          a collision or body contact)",
-        varied_s * 1e3
+        passes[1] * 1e3
     );
+
+    let one = throughput(&sim, &genomes, 1);
+    let two = throughput(&sim, &genomes, 2);
     println!(
         "  throughput on the varied set: 1 thread {one:.2}/s, 2 threads {two:.2}/s (x{:.2})",
         two / one
     );
+
+    offspring(&sim);
+    fidelity(&sim, &walk);
     println!(
         "  the reference simulator, to run beside this in the same session: \
          python3 tools/reference/hexapod_reference.py --time 5"
+    );
+}
+
+/// Evolves a small map (200 niches, batches of 100, the paper's operator) past its random phase
+/// and five generations of offspring on all cores, then times one more bred generation of 200
+/// genomes one by one on one core: what a map's evaluations cost once it is evolving.
+fn offspring(sim: &Simulator) {
+    let centroids = Centroids::compute(
+        CvtParams {
+            k: 200,
+            dim: 6,
+            samples: 20_000,
+            seed: 1,
+        },
+        cpus(),
+        &mut |_| {},
+    );
+    let config = EngineConfig {
+        batch_size: 100,
+        budget: u64::MAX,
+        seed: 11,
+        ..EngineConfig::default()
+    };
+    let mut engine = MapElites::new(config, Arc::new(centroids), GENOME_LEN);
+    let evaluator = LocalSimulator {
+        simulator: sim.clone(),
+        threads: cpus(),
+    };
+    let mut bred = 0;
+    while bred < 5 {
+        bred += usize::from(!engine.in_random_phase());
+        let genomes = engine.breed();
+        let results = evaluator.evaluate(&genomes);
+        engine.insert(&genomes, &results);
+    }
+    let mut genomes = engine.breed();
+    genomes.extend(engine.breed());
+
+    // Per class: count and seconds.
+    let mut classes = [(0usize, 0.0f64); 3];
+    let start = Instant::now();
+    for genes in genomes.chunks_exact(GENOME_LEN) {
+        let genome = Genome(genes.try_into().expect("whole genomes"));
+        let one = Instant::now();
+        let evaluation = sim.evaluate(&genome, Mode::MapBuilding);
+        let class = match evaluation.termination {
+            Termination::Infeasible(_) => 0,
+            Termination::Completed => 2,
+            _ => 1,
+        };
+        classes[class].0 += 1;
+        classes[class].1 += one.elapsed().as_secs_f64();
+    }
+    let total = start.elapsed().as_secs_f64();
+    let n = genomes.len() / GENOME_LEN;
+    let stats = engine.archive().stats();
+    println!(
+        "  offspring of a 200-niche map after {} evaluations ({} niches filled, best {:.3} m), \
+         one core: {:.1} evaluations/s over {n} bred genomes, {:.1} ms each (goal >= \
+         {GOAL_OFFSPRING_PER_S}/s)",
+        engine.evaluations(),
+        stats.size,
+        stats.max,
+        n as f64 / total,
+        total / n as f64 * 1e3
+    );
+    for ((count, seconds), name) in classes.iter().zip([
+        "infeasible (never simulated)",
+        "ended early (collision or body contact)",
+        "ran the full 5 s",
+    ]) {
+        let mean_ms = if *count == 0 {
+            0.0
+        } else {
+            seconds / *count as f64 * 1e3
+        };
+        println!("    {count:>4} {name}: {mean_ms:.2} ms each");
+    }
+}
+
+/// The fidelity figures of the settings benchmarked: the undamaged tripod and the 21 damaged
+/// cases against the reference simulator.
+fn fidelity(sim: &Simulator, walk: &gaitmap_common::sim::Evaluation) {
+    let speed = walk.performance / sim.settings.duration;
+    let duty: Vec<String> = walk.descriptor.iter().map(|d| format!("{d:.3}")).collect();
+    println!(
+        "  fidelity: undamaged tripod {speed:.4} m/s ({:+.1} % from the reference's \
+         {TRIPOD_SPEED}; the tests allow 3 %), duty factors {}",
+        (speed / TRIPOD_SPEED - 1.0) * 100.0,
+        duty.join(" ")
+    );
+    let damaged = damaged_tripod_speeds(&sim.settings, cpus());
+    let s1: Vec<String> = damaged[..6]
+        .iter()
+        .map(|d| format!("{} {:.3}/{:.3}", d.failed, d.speed, d.reference))
+        .collect();
+    println!("    S1, ours/reference m/s: {}", s1.join(", "));
+    let worst = damaged
+        .iter()
+        .max_by(|a, b| {
+            (a.speed - a.reference)
+                .abs()
+                .total_cmp(&(b.speed - b.reference).abs())
+        })
+        .expect("21 cases");
+    let within = damaged
+        .iter()
+        .filter(|d| (d.speed - d.reference).abs() <= DAMAGED_TOLERANCE)
+        .count();
+    let mean = damaged
+        .iter()
+        .map(|d| (d.speed - d.reference).abs())
+        .sum::<f64>()
+        / damaged.len() as f64;
+    println!(
+        "    damaged: {within} of {} within {DAMAGED_TOLERANCE} m/s of the reference (the tests \
+         need all), mean |difference| {mean:.4}, worst legs {} ({:.4} against {:.4})",
+        DAMAGED_TRIPOD_SPEEDS.len(),
+        worst.failed,
+        worst.speed,
+        worst.reference
     );
 }
 

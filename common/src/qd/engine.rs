@@ -222,15 +222,19 @@ impl MapElites {
         self.evaluations >= self.config.budget
     }
 
+    /// Whether the next generation is random genomes: the archive holds at most the
+    /// configured share of its niches.
+    pub fn in_random_phase(&self) -> bool {
+        self.archive.len() as f64 <= self.config.random_init * self.archive.niches() as f64
+    }
+
     /// The next generation's genomes (flat): random while the archive is nearly empty, else
     /// SBX (or the configured operator) children of two uniformly drawn elites.
     pub fn breed(&mut self) -> Vec<f64> {
         let g = self.archive.genome_len();
         let n = self.config.batch_size;
         let mut genomes = vec![0.0; n * g];
-        let random =
-            self.archive.len() as f64 <= self.config.random_init * self.archive.niches() as f64;
-        if random {
+        if self.in_random_phase() {
             genomes.iter_mut().for_each(|v| *v = self.rng.random());
             return genomes;
         }

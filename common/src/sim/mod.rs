@@ -8,6 +8,7 @@
 #[cfg(test)]
 mod fidelity;
 pub mod fingerprint;
+pub mod reference;
 mod settings;
 #[cfg(test)]
 mod tests;

@@ -1,5 +1,6 @@
 //! Fidelity and behaviour tests of the simulated robot against the reference simulator's numbers.
 
+use super::reference::TRIPOD_SPEED;
 use super::*;
 use crate::hexapod::damage::FailedLegs;
 use crate::hexapod::gaits::ReferenceGait;
@@ -32,8 +33,8 @@ fn undamaged_tripod_walks_like_the_reference() {
     assert_eq!(e.termination, Termination::Completed);
     let speed = e.performance / 5.0;
     assert!(
-        (speed / 0.2832 - 1.0).abs() <= 0.03,
-        "tripod speed {speed} m/s, reference 0.2832"
+        (speed / TRIPOD_SPEED - 1.0).abs() <= 0.03,
+        "tripod speed {speed} m/s, reference {TRIPOD_SPEED}"
     );
     assert_eq!(records.len(), 1200);
     for r in &records {
