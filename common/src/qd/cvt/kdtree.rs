@@ -141,6 +141,49 @@ impl KdTree {
         (best[0].0, best[0].1, best[1].1)
     }
 
+    /// Calls `visit` with the index and squared distance of every point within squared
+    /// distance `radius2` of `query` (in no particular order).
+    pub fn for_each_within(&self, query: &[f64], radius2: f64, visit: &mut impl FnMut(usize, f64)) {
+        debug_assert_eq!(query.len(), self.dim);
+        if !self.nodes.is_empty() {
+            self.visit_within(0, query, radius2, visit);
+        }
+    }
+
+    fn visit_within(
+        &self,
+        node: u32,
+        query: &[f64],
+        radius2: f64,
+        visit: &mut impl FnMut(usize, f64),
+    ) {
+        match self.nodes[node as usize] {
+            Node::Leaf { start, end } => {
+                let (start, end) = (start as usize, end as usize);
+                let distances = self.leaf_distances(start, end, query);
+                for (&i, &d) in self.order[start..end].iter().zip(&distances) {
+                    if d <= radius2 {
+                        visit(i as usize, d);
+                    }
+                }
+            }
+            Node::Split {
+                axis,
+                value,
+                left,
+                right,
+            } => {
+                let diff = query[axis as usize] - value;
+                if diff < 0.0 || diff * diff <= radius2 {
+                    self.visit_within(left, query, radius2, visit);
+                }
+                if diff >= 0.0 || diff * diff <= radius2 {
+                    self.visit_within(right, query, radius2, visit);
+                }
+            }
+        }
+    }
+
     fn descend<const N: usize>(&self, query: &[f64], best: &mut [(usize, f64); N]) {
         debug_assert_eq!(query.len(), self.dim);
         if self.nodes.is_empty() {
@@ -255,6 +298,25 @@ mod tests {
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
                 .unwrap();
             assert_eq!(tree.nearest(&q), brute);
+        }
+    }
+
+    #[test]
+    fn the_points_within_a_radius_are_those_a_linear_scan_finds() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let dim = 6;
+        let points: Vec<f64> = (0..1500 * dim).map(|_| rng.random()).collect();
+        let tree = KdTree::new(points.clone(), dim);
+        for radius in [0.0, 0.2, 0.45, 3.0] {
+            let q: Vec<f64> = (0..dim).map(|_| rng.random()).collect();
+            let mut found = Vec::new();
+            tree.for_each_within(&q, radius * radius, &mut |i, d| found.push((i, d)));
+            found.sort_by_key(|&(i, _)| i);
+            let scan: Vec<(usize, f64)> = (0..1500)
+                .map(|i| (i, squared_distance(&points[i * dim..(i + 1) * dim], &q)))
+                .filter(|&(_, d)| d <= radius * radius)
+                .collect();
+            assert_eq!(found, scan, "radius {radius}");
         }
     }
 

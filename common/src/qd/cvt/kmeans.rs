@@ -7,6 +7,7 @@
 //! distance bounds so that points far from any boundary are not searched again.
 
 use super::kdtree::{squared_distance, KdTree};
+use crate::util::parallel::map_on_cores;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -211,10 +212,15 @@ fn lloyd(
         lower: vec![0.0; n],
     };
     let mut drift = vec![0.0; k];
+    // The centres the bounds were last made exact against.
+    let mut previous = centres.to_vec();
     for iteration in 1..=MAX_ITERATIONS {
         let tree = KdTree::new(centres.to_vec(), dim);
-        let max_drift = drift.iter().copied().fold(0.0, f64::max);
-        let (sums, changed) = assign(samples, &tree, &drift, max_drift, &mut bounds, threads);
+        // In the first iteration every point is searched (its bounds are still unknown).
+        let near =
+            (iteration > 1).then(|| NearDrift::new(&previous, dim, &drift, &bounds, threads));
+        let (sums, changed) = assign(samples, &tree, &drift, near.as_ref(), &mut bounds, threads);
+        previous.copy_from_slice(centres);
         let mut shift = 0.0;
         for j in 0..k {
             let count = sums[j * (dim + 1) + dim];
@@ -243,13 +249,87 @@ fn lloyd(
     }
 }
 
+/// How far, per centre, the second-nearest centre of its points can have come closer.
+/// Hamerly's bound lowers every point's second-nearest distance by the largest drift of all k
+/// centres, and at large k a few centres near the cube's faces keep that large while most
+/// settle; only the centres near a point can become its nearest.
+struct NearDrift {
+    /// Per centre a: the largest drift among the other centres within `reach[a]` of a.
+    drift: Vec<f64>,
+    /// Per centre a: the radius around a that `drift` covers.
+    reach: Vec<f64>,
+    /// The largest drift of all.
+    largest: f64,
+}
+
+impl NearDrift {
+    /// For a point x of centre a with u >= d(x, a) and l <= d(x, j) for every other centre j,
+    /// all at their `previous` positions: a centre j farther than R = reach[a] from a is
+    /// farther than R - u from x, so after moving it is farther than R - u - largest; a centre
+    /// within R is at least l - drift[a] away. R is twice the largest u of a's points plus
+    /// twice the largest drift, so that the first term never decides a point that stays.
+    fn new(
+        previous: &[f64],
+        dim: usize,
+        drift: &[f64],
+        bounds: &Bounds,
+        threads: usize,
+    ) -> NearDrift {
+        let k = drift.len();
+        let largest = drift.iter().copied().fold(0.0, f64::max);
+        let mut reach = vec![0.0f64; k];
+        for (&a, &u) in bounds.assigned.iter().zip(&bounds.upper) {
+            let r = &mut reach[a as usize];
+            *r = r.max(u);
+        }
+        reach.iter_mut().for_each(|r| *r = 2.0 * (*r + largest));
+        // Every centre's neighbours moved at most `typical`, except the few that moved more:
+        // those tell the centres within reach of them, found from the mover's side.
+        let mut sorted = drift.to_vec();
+        let typical = *sorted.select_nth_unstable_by(k * 9 / 10, f64::total_cmp).1;
+        let farthest = reach.iter().copied().fold(0.0, f64::max) * (1.0 + 1e-9);
+        let tree = KdTree::new(previous.to_vec(), dim);
+        let movers: Vec<usize> = (0..k).filter(|&j| drift[j] > typical).collect();
+        let heard = map_on_cores(&movers, threads, |&j| {
+            let mut near = Vec::new();
+            let centre = &previous[j * dim..(j + 1) * dim];
+            tree.for_each_within(centre, farthest * farthest, &mut |a, d2| {
+                // The margin keeps rounding from ever leaving out a centre the bound needs.
+                let r = reach[a] * (1.0 + 1e-9);
+                if a != j && d2 <= r * r {
+                    near.push(a as u32);
+                }
+            });
+            near
+        });
+        let mut drift_near = vec![typical; k];
+        for (&j, near) in movers.iter().zip(&heard) {
+            for &a in near {
+                let d = &mut drift_near[a as usize];
+                *d = d.max(drift[j]);
+            }
+        }
+        let drift = drift_near;
+        NearDrift {
+            drift,
+            reach,
+            largest,
+        }
+    }
+
+    /// The lower bound of a point of centre `a` with bounds `upper` and `lower` after the move.
+    fn lower(&self, a: usize, upper: f64, lower: f64) -> f64 {
+        (lower - self.drift[a]).min(self.reach[a] - upper - self.largest)
+    }
+}
+
 /// Assigns every point to its nearest centre (searching only where the bounds cannot decide),
 /// returning per-centre coordinate sums and counts, and how many assignments changed.
 fn assign(
     samples: &Samples,
     tree: &KdTree,
     drift: &[f64],
-    max_drift: f64,
+    near: Option<&NearDrift>,
     bounds: &mut Bounds,
     threads: usize,
 ) -> (Vec<f64>, usize) {
@@ -298,8 +378,10 @@ fn assign(
                 for local in 0..assigned.len() {
                     let x = &points[local * dim..(local + 1) * dim];
                     let a = assigned[local] as usize;
+                    if let Some(near) = near {
+                        lower[local] = near.lower(a, upper[local], lower[local]);
+                    }
                     upper[local] += drift[a];
-                    lower[local] -= max_drift;
                     if upper[local] > lower[local] {
                         upper[local] = squared_distance(x, tree.point(a)).sqrt();
                         if upper[local] > lower[local] {
@@ -497,6 +579,62 @@ mod tests {
         // Hexagonal cells of area 1/64 (the optimal 2-D CVT) have a mean squared distance of
         // 2 * 5 / (36 sqrt 3) / 64 = 0.0025; allow a little for the square's boundary.
         assert!(after < 0.0030, "inertia {after}");
+    }
+
+    #[test]
+    fn the_bounded_iterations_match_searching_every_point_every_time() {
+        // The same seeding, then Lloyd iterations that look up every sample's nearest centre
+        // in every iteration: the bounds may only skip work, never change an assignment.
+        let params = CvtParams {
+            k: 200,
+            dim: 6,
+            samples: 6_000,
+            seed: 9,
+        };
+        let bounded = compute(params, 2, &mut |_| {});
+
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        let points: Vec<f64> = (0..params.samples * 6).map(|_| rng.random()).collect();
+        let mut centres = seed_plus_plus(&points, 6, params.k, &mut rng, &mut |_| {});
+        let tolerance = RELATIVE_TOLERANCE * mean_variance(&points, 6);
+        let mut assigned = vec![0usize; params.samples];
+        let mut iterations = 0;
+        for iteration in 1..=MAX_ITERATIONS {
+            iterations = iteration;
+            let tree = KdTree::new(centres.clone(), 6);
+            let mut sums = vec![0.0; params.k * 7];
+            let mut changed = 0;
+            for (x, a) in points.chunks_exact(6).zip(&mut assigned) {
+                let (best, _) = tree.nearest(x);
+                changed += usize::from(best != *a);
+                *a = best;
+                sums[best * 7..best * 7 + 6]
+                    .iter_mut()
+                    .zip(x)
+                    .for_each(|(s, v)| *s += v);
+                sums[best * 7 + 6] += 1.0;
+            }
+            let mut shift = 0.0;
+            for j in 0..params.k {
+                let count = sums[j * 7 + 6];
+                if count == 0.0 {
+                    continue;
+                }
+                for a in 0..6 {
+                    let new = sums[j * 7 + a] / count;
+                    shift += (new - centres[j * 6 + a]) * (new - centres[j * 6 + a]);
+                    centres[j * 6 + a] = new;
+                }
+            }
+            if (changed == 0 && iteration > 1) || shift <= tolerance {
+                break;
+            }
+        }
+        assert!(
+            iterations > 10,
+            "only {iterations} iterations: too few to test the bounds"
+        );
+        assert_eq!(bounded, centres);
     }
 
     #[test]
