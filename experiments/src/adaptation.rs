@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
 use gaitmap_common::hexapod::gaits::ReferenceGait;
 use gaitmap_common::mboa::driver::{self, SimRunner};
-use gaitmap_common::mboa::{AdaptationMap, MboaSettings};
+use gaitmap_common::mboa::{AdaptationMap, MboaSettings, Preset};
 use gaitmap_common::sim::{SimSettings, Simulator};
 use gaitmap_common::util::parallel::map_on_cores;
 use serde::{Deserialize, Serialize};
@@ -125,11 +125,11 @@ pub fn read_records(path: &Path) -> Result<Vec<CaseRecord>> {
     Ok(records)
 }
 
-/// Runs every case not yet recorded, with `settings`, on `threads` threads; returns how many
-/// cases ran and how many were already done.
+/// Runs every case not yet recorded with M-BOA preset `preset` (into its own directory), on
+/// `threads` threads; returns how many cases ran and how many were already done.
 pub fn run(
     exp: &ExperimentDir,
-    settings: MboaSettings,
+    preset: Preset,
     threads: usize,
     progress: &(dyn Fn(&CaseRecord) + Sync),
 ) -> Result<(usize, usize)> {
@@ -154,7 +154,8 @@ pub fn run(
                 .with_context(|| format!("cannot load map {}", m.name))
         })
         .collect::<Result<_>>()?;
-    let dir = exp.adaptation_dir();
+    let settings = MboaSettings::preset(preset);
+    let dir = exp.adaptation_dir(preset);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let path = dir.join("records.jsonl");
     let existing = read_records(&path)?;
@@ -244,15 +245,14 @@ pub fn run(
     });
     let ran = results.len();
     results.into_iter().collect::<Result<Vec<()>>>()?;
-    write_tables(exp)?;
+    write_tables(&dir)?;
     Ok((ran, existing.len()))
 }
 
 /// Writes `cases.csv`, `performance_tripod.dat` (the tripod's distance per combination,
 /// clipped at zero as in the paper) and, per size, `trials_{size}.dat` and
-/// `performance_{size}.dat`.
-pub fn write_tables(exp: &ExperimentDir) -> Result<()> {
-    let dir = exp.adaptation_dir();
+/// `performance_{size}.dat`, into the adaptation directory `dir`.
+fn write_tables(dir: &Path) -> Result<()> {
     let mut records = read_records(&dir.join("records.jsonl"))?;
     let order: Vec<String> = combinations().iter().map(|(_, f)| f.to_string()).collect();
     let rank = |f: &str| order.iter().position(|o| o == f).unwrap_or(usize::MAX);

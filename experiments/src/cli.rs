@@ -1,7 +1,7 @@
 //! The command line of gaitmap-experiments: the clap structs and what each subcommand does
 //! with the library.
 
-use crate::layout::ExperimentDir;
+use crate::layout::{preset_name, preset_suffix, ExperimentDir, FinishedMap, PRESETS};
 use crate::maps::{self, Launcher, MapPlan, MapStep};
 use crate::{adaptation, plots, stats};
 use anyhow::{bail, Context, Result};
@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use gaitmap_common::hexapod::damage::FailedLegs;
 use gaitmap_common::hexapod::gaits::ReferenceGait;
 use gaitmap_common::hexapod::genome::Genome;
-use gaitmap_common::mboa::{MboaSettings, Preset};
+use gaitmap_common::mboa::Preset;
 use std::path::{Path, PathBuf};
 
 /// The command line of gaitmap-experiments.
@@ -37,12 +37,12 @@ pub enum Command {
     Quality(DirArgs),
     /// M-BOA on every finished map for S0 and each of the 21 damage combinations, and the tripod; resumable.
     #[command(
-        after_help = "Example:\n  gaitmap-experiments adapt exp\n\nWrites DIR/adaptation/records.jsonl (one record per case, appended as each finishes),\ncases.csv, performance_tripod.dat (clipped at 0 as in the paper), and per size trials_{size}.dat\nand performance_{size}.dat (a row per combination, a column per map). Run it again after an\ninterruption: finished cases are skipped."
+        after_help = "Examples:\n  gaitmap-experiments adapt exp\n  gaitmap-experiments adapt exp --preset cully2015\n\nWrites DIR/adaptation/records.jsonl (DIR/adaptation-cully2015/ with --preset cully2015; one\nrecord per case, appended as each finishes),\ncases.csv, performance_tripod.dat (clipped at 0 as in the paper), and per size trials_{size}.dat\nand performance_{size}.dat (a row per combination, a column per map). Run it again after an\ninterruption: finished cases are skipped."
     )]
     Adapt(AdaptArgs),
-    /// Welch's t-tests: adapted vs tripod per size, and between sizes per scenario; DIR/stats.csv and stats.md.
+    /// Welch's t-tests: adapted vs tripod per size, and between sizes per scenario; DIR/stats.csv and stats.md (stats-cully2015.* for that preset's records).
     Stats(DirArgs),
-    /// Every figure of the experiment (PNG and SVG) in DIR/figures.
+    /// Every figure of the experiment (PNG and SVG) in DIR/figures, the adaptation figures per preset adapted with.
     Figures(DirArgs),
     /// A gait's gait diagram and body path (PNG and SVG).
     #[command(
@@ -56,6 +56,22 @@ pub enum Command {
 pub struct DirArgs {
     /// The experiment directory.
     dir: PathBuf,
+}
+
+/// The M-BOA presets by name.
+#[derive(Clone, Copy, ValueEnum)]
+enum PresetArg {
+    Mailer2021,
+    Cully2015,
+}
+
+impl PresetArg {
+    fn preset(self) -> Preset {
+        match self {
+            PresetArg::Mailer2021 => Preset::Mailer2021,
+            PresetArg::Cully2015 => Preset::Cully2015,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -95,9 +111,10 @@ pub struct MapsArgs {
 pub struct AdaptArgs {
     /// The experiment directory.
     dir: PathBuf,
-    /// M-BOA settings: mailer2021 (the paper's code) or cully2015.
-    #[arg(long, default_value = "mailer2021", value_parser = ["mailer2021", "cully2015"])]
-    preset: String,
+    /// M-BOA settings: mailer2021 (the paper's code; DIR/adaptation) or cully2015
+    /// (DIR/adaptation-cully2015).
+    #[arg(long, value_enum, default_value = "mailer2021")]
+    preset: PresetArg,
     /// Threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -107,11 +124,18 @@ pub struct AdaptArgs {
 #[derive(Args)]
 pub struct GaitArgs {
     /// A named gait: tripod, wave or quadruped.
-    #[arg(conflicts_with = "genome", required_unless_present = "genome")]
+    #[arg(conflicts_with_all = ["genome", "map"], required_unless_present_any = ["genome", "map"])]
     name: Option<ReferenceGait>,
     /// A genome: 32 genes in [0, 1], comma-separated or as a JSON array.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "map")]
     genome: Option<String>,
+    /// A finished map's run directory (DIR/maps/200-seed1): draws the elite of --niche, e.g.
+    /// the best_niche of an adaptation case.
+    #[arg(long, requires = "niche")]
+    map: Option<PathBuf>,
+    /// The niche of --map whose elite to draw.
+    #[arg(long, requires = "map")]
+    niche: Option<usize>,
     /// Failed legs, e.g. `1,4`.
     #[arg(long, default_value = "none")]
     failed_legs: FailedLegs,
@@ -186,15 +210,11 @@ fn quality_cmd(exp: &ExperimentDir) -> Result<()> {
 
 fn adapt_cmd(args: &AdaptArgs) -> Result<()> {
     let exp = ExperimentDir::new(&args.dir);
-    let preset = if args.preset == "cully2015" {
-        Preset::Cully2015
-    } else {
-        Preset::Mailer2021
-    };
+    let preset = args.preset.preset();
     let threads = args
         .threads
         .unwrap_or_else(gaitmap_common::util::parallel::cores);
-    let (ran, skipped) = adaptation::run(&exp, MboaSettings::preset(preset), threads, &|r| {
+    let (ran, skipped) = adaptation::run(&exp, preset, threads, &|r| {
         eprintln!(
             "{} {} legs {}: {} trials, {:.4} m/s",
             r.kind,
@@ -206,19 +226,31 @@ fn adapt_cmd(args: &AdaptArgs) -> Result<()> {
     })?;
     println!(
         "{ran} cases run, {skipped} already recorded; tables in {}",
-        exp.adaptation_dir().display()
+        exp.adaptation_dir(preset).display()
     );
     Ok(())
 }
 
+/// The tests of the paper's preset always, and of another preset once it has records, each to
+/// its own stats{suffix}.csv and .md.
 fn stats_cmd(exp: &ExperimentDir) -> Result<()> {
-    let records = adaptation::read_records(&exp.adaptation_dir().join("records.jsonl"))?;
     let (_, quality) = maps::quality_table(exp)?;
-    let (csv, table) = stats::render(&stats::compare(&records, &quality));
-    let md = format!("{table}\n{}", stats::GROUPING_NOTE);
-    write(&exp.root.join("stats.csv"), &csv)?;
-    write(&exp.root.join("stats.md"), &md)?;
-    print!("{md}");
+    for preset in PRESETS {
+        let records = adaptation::read_records(&exp.adaptation_dir(preset).join("records.jsonl"))?;
+        if records.is_empty() && preset != Preset::Mailer2021 {
+            continue;
+        }
+        let (csv, table) = stats::render(&stats::compare(&records, &quality));
+        let md = format!(
+            "M-BOA preset {}\n\n{table}\n{}",
+            preset_name(preset),
+            stats::GROUPING_NOTE
+        );
+        let suffix = preset_suffix(preset);
+        write(&exp.root.join(format!("stats{suffix}.csv")), &csv)?;
+        write(&exp.root.join(format!("stats{suffix}.md")), &md)?;
+        print!("{md}");
+    }
     Ok(())
 }
 
@@ -229,6 +261,30 @@ fn figures_cmd(exp: &ExperimentDir) -> Result<()> {
     Ok(())
 }
 
+/// The genome of niche `niche`'s elite in the finished map of run directory `dir`.
+fn elite_of(dir: &Path, niche: usize) -> Result<Genome> {
+    let map = FinishedMap::open(dir.to_path_buf())?.with_context(|| {
+        format!(
+            "{} is not a finished map's run directory (DIR/maps/{{niches}}-seed{{seed}} with a summary.json)",
+            dir.display()
+        )
+    })?;
+    let archive = map
+        .load()
+        .with_context(|| format!("cannot load map {}", map.name))?;
+    if niche >= archive.niches() {
+        bail!(
+            "--niche {niche} is out of range: map {} has niches 0 to {}",
+            map.name,
+            archive.niches() - 1
+        );
+    }
+    if archive.performance(niche).is_none() {
+        bail!("niche {niche} of map {} holds no elite", map.name);
+    }
+    Genome::new(archive.genome(niche)).context("the elite's genome is invalid")
+}
+
 fn gait_cmd(args: &GaitArgs) -> Result<()> {
     if !(args.duration.is_finite() && args.duration > 0.0) {
         bail!(
@@ -236,13 +292,17 @@ fn gait_cmd(args: &GaitArgs) -> Result<()> {
             args.duration
         );
     }
-    let (genome, label) = match (&args.name, &args.genome) {
-        (Some(g), _) => (g.genome(), g.to_string()),
-        (None, Some(text)) => (
+    let (genome, label) = match (&args.name, &args.genome, &args.map) {
+        (Some(g), _, _) => (g.genome(), g.to_string()),
+        (None, Some(text), _) => (
             Genome::parse(text).context("the genome is invalid")?,
             "genome".to_string(),
         ),
-        (None, None) => bail!("give a gait name or --genome"),
+        (None, None, Some(dir)) => {
+            let niche = args.niche.unwrap_or_default();
+            elite_of(dir, niche).map(|g| (g, format!("niche {niche}")))?
+        }
+        (None, None, None) => bail!("give a gait name, --genome or --map with --niche"),
     };
     for path in plots::gait_figures(&genome, &label, args.failed_legs, args.duration, &args.out)? {
         println!("wrote {}", path.display());

@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
-use gaitmap_common::mboa::AdaptationMap;
+use gaitmap_common::mboa::{AdaptationMap, Preset};
 use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids};
 use gaitmap_master::run::config::RunConfig;
@@ -37,6 +37,31 @@ pub struct FinishedMap {
 }
 
 impl FinishedMap {
+    /// The map in run directory `dir`, if the directory is named as a map and its run has
+    /// finished.
+    pub fn open(dir: PathBuf) -> Result<Option<FinishedMap>> {
+        let name = dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string();
+        let Some((niches, seed)) = parse_map_name(&name) else {
+            return Ok(None);
+        };
+        let Some(summary) = Summary::load(&dir)? else {
+            return Ok(None);
+        };
+        let config = RunConfig::load(&dir.join("config.toml"))?;
+        Ok(Some(FinishedMap {
+            name,
+            niches,
+            seed,
+            archive: dir.join(summary.final_archive),
+            duration: config.duration,
+            dir,
+        }))
+    }
+
     /// The map's centroid file.
     pub fn centroids(&self) -> PathBuf {
         self.dir.join(reference_file_name(self.niches, LEG_COUNT))
@@ -51,6 +76,26 @@ impl FinishedMap {
     /// The final map as M-BOA needs it.
     pub fn adaptation_map(&self) -> Result<AdaptationMap> {
         Ok(AdaptationMap::from_archive(&self.load()?))
+    }
+}
+
+/// The M-BOA presets an experiment can adapt with, the paper's first.
+pub const PRESETS: [Preset; 2] = [Preset::Mailer2021, Preset::Cully2015];
+
+/// The preset's name on the command line and in titles.
+pub fn preset_name(preset: Preset) -> &'static str {
+    match preset {
+        Preset::Mailer2021 => "mailer2021",
+        Preset::Cully2015 => "cully2015",
+    }
+}
+
+/// What the files of M-BOA preset `preset` add to their names: nothing for the paper's
+/// mailer2021 (so its files keep the names they always had), `-cully2015` for the other.
+pub fn preset_suffix(preset: Preset) -> String {
+    match preset {
+        Preset::Mailer2021 => String::new(),
+        other => format!("-{}", preset_name(other)),
     }
 }
 
@@ -73,9 +118,12 @@ impl ExperimentDir {
         self.root.join("maps").join(format!("{niches}-seed{seed}"))
     }
 
-    /// Where the adaptation records and tables go.
-    pub fn adaptation_dir(&self) -> PathBuf {
-        self.root.join("adaptation")
+    /// Where the adaptation records and tables of M-BOA preset `preset` go: `adaptation/` for
+    /// the paper's mailer2021, `adaptation-cully2015/` for the other, so that one experiment
+    /// can hold both.
+    pub fn adaptation_dir(&self, preset: Preset) -> PathBuf {
+        self.root
+            .join(format!("adaptation{}", preset_suffix(preset)))
     }
 
     /// Where the figures go.
@@ -94,27 +142,7 @@ impl ExperimentDir {
         })?;
         let mut found = Vec::new();
         for entry in entries {
-            let dir = entry?.path();
-            let name = dir
-                .file_name()
-                .and_then(|n| n.to_str())
-                .unwrap_or_default()
-                .to_string();
-            let Some((niches, seed)) = parse_map_name(&name) else {
-                continue;
-            };
-            let Some(summary) = Summary::load(&dir)? else {
-                continue;
-            };
-            let config = RunConfig::load(&dir.join("config.toml"))?;
-            found.push(FinishedMap {
-                name,
-                niches,
-                seed,
-                archive: dir.join(summary.final_archive),
-                duration: config.duration,
-                dir,
-            });
+            found.extend(FinishedMap::open(entry?.path())?);
         }
         found.sort_by_key(|m| (m.niches, m.seed));
         Ok(found)

@@ -6,10 +6,11 @@ use crate::adaptation::{self, CaseKind, CaseRecord};
 use crate::figures::{
     self, BoxGroup, BoxPanel, BoxesFigure, GaitDiagram, PathFigure, ProgressFigure, SizeSeries,
 };
-use crate::layout::ExperimentDir;
+use crate::layout::{preset_name, preset_suffix, ExperimentDir, PRESETS};
 use anyhow::{Context, Result};
 use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
 use gaitmap_common::hexapod::genome::Genome;
+use gaitmap_common::mboa::Preset;
 use gaitmap_common::qd::quality::{self, MapQuality};
 use gaitmap_common::sim::{Mode, SimSettings, Simulator};
 use std::path::{Path, PathBuf};
@@ -88,7 +89,7 @@ pub fn quality_figure(quality: &[(usize, MapQuality)]) -> BoxesFigure {
 
 /// Box plots of adapted speed (with the tripod's mean speed marked) and of trials, per scenario
 /// and size.
-pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) {
+pub fn adaptation_figures(records: &[CaseRecord], preset: Preset) -> (BoxesFigure, BoxesFigure) {
     let scenarios: Vec<String> = Scenario::ALL.iter().map(|s| s.to_string()).collect();
     let sizes = sizes_of(
         records
@@ -128,7 +129,10 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
         })
         .collect();
     let speed = BoxesFigure {
-        title: "Speed after adaptation with M-BOA, per failure scenario".into(),
+        title: format!(
+            "Speed after adaptation with M-BOA ({}), per failure scenario",
+            preset_name(preset)
+        ),
         panels: vec![BoxPanel {
             title: "best gait found (S0 none, S1 one leg, S2-S4 two legs)".into(),
             y_label: "speed (m/s)".into(),
@@ -138,7 +142,10 @@ pub fn adaptation_figures(records: &[CaseRecord]) -> (BoxesFigure, BoxesFigure) 
         }],
     };
     let trials = BoxesFigure {
-        title: "Trials M-BOA needed, per failure scenario".into(),
+        title: format!(
+            "Trials M-BOA ({}) needed, per failure scenario",
+            preset_name(preset)
+        ),
         panels: vec![BoxPanel {
             title: "trials until the stop rule".into(),
             y_label: "trials".into(),
@@ -159,13 +166,26 @@ pub fn experiment_figures(exp: &ExperimentDir) -> Result<Vec<PathBuf>> {
         &quality_figure(&quality),
         &dir.join("quality"),
     )?);
-    let records = adaptation::read_records(&exp.adaptation_dir().join("records.jsonl"))?;
-    if records.is_empty() {
+    let mut adapted = false;
+    for preset in PRESETS {
+        let records = adaptation::read_records(&exp.adaptation_dir(preset).join("records.jsonl"))?;
+        if records.is_empty() {
+            continue;
+        }
+        adapted = true;
+        let (speed, trials) = adaptation_figures(&records, preset);
+        let suffix = preset_suffix(preset);
+        written.extend(figures::save(
+            &speed,
+            &dir.join(format!("adaptation_speed{suffix}")),
+        )?);
+        written.extend(figures::save(
+            &trials,
+            &dir.join(format!("adaptation_trials{suffix}")),
+        )?);
+    }
+    if !adapted {
         eprintln!("no adaptation records yet: the adaptation figures are left out");
-    } else {
-        let (speed, trials) = adaptation_figures(&records);
-        written.extend(figures::save(&speed, &dir.join("adaptation_speed"))?);
-        written.extend(figures::save(&trials, &dir.join("adaptation_trials"))?);
     }
     Ok(written)
 }

@@ -330,8 +330,8 @@ Groupings: every value is one damage combination on one map (the tripod: one com
 * A scenario `S1-S3` between sizes: the combinations of S1, S2 and S3 pooled, the paper's
   comparison for the smaller maps adapting to faster gaits.
 * A single scenario between sizes: only that scenario's combinations, on every map of each size.
-The tripod's speeds are clipped at 0 as in the paper's tables (raw values in
-`adaptation/cases.csv`); the adapted speeds are as measured.
+The tripod's speeds are clipped at 0 as in the paper's tables (raw values in the adaptation
+directory's `cases.csv`); the adapted speeds are as measured.
 ";
 
 /// The comparisons as CSV and as a Markdown table.
