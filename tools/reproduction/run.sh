@@ -1,0 +1,38 @@
+#!/bin/sh
+# The reduced-scale reproduction that REPRODUCTION.md reports: six maps (100 and 200 niches,
+# seeds 1-3), M-BOA on every map under the 22 cases of S0-S4 with both presets, the statistics
+# and the figures. Every step skips what is already done, so running it again after a stop
+# continues where it stopped; each step's start and end go to DIR/progress.log.
+#
+#   tools/reproduction/run.sh [DIR]          (default DIR: reproduction)
+#
+# BIN names the directory of the release binaries (default target/release); SIZES, REPEATS,
+# BUDGET and BATCH change the scale (see REPRODUCTION.md for why these values).
+set -eu
+
+DIR=${1:-reproduction}
+BIN=${BIN:-target/release}
+SIZES=${SIZES:-100,200}
+REPEATS=${REPEATS:-3}
+BUDGET=${BUDGET:-10000}
+BATCH=${BATCH:-12}
+E="$BIN/gaitmap-experiments"
+
+mkdir -p "$DIR"
+LOG="$DIR/progress.log"
+
+# Runs one step, its output appended to DIR/steps.log, its start, end and seconds to the log.
+step() {
+    start=$(date +%s)
+    echo "$(date -u +%Y-%m-%dT%H:%M:%SZ) start $*" >>"$LOG"
+    "$@" >>"$DIR/steps.log" 2>&1
+    echo "$(date -u +%Y-%m-%dT%H:%M:%SZ) done  $* ($(($(date +%s) - start)) s)" >>"$LOG"
+}
+
+step "$E" maps "$DIR" --sizes "$SIZES" --repeats "$REPEATS" -- \
+    --budget "$BUDGET" --batch-size "$BATCH" --scheduling pipelined
+step "$E" adapt "$DIR" --preset mailer2021
+step "$E" adapt "$DIR" --preset cully2015
+step "$E" stats "$DIR"
+step "$E" figures "$DIR"
+echo "$(date -u +%Y-%m-%dT%H:%M:%SZ) finished" >>"$LOG"
