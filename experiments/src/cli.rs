@@ -46,7 +46,7 @@ pub enum Command {
     Figures(DirArgs),
     /// A gait's gait diagram and body path (PNG and SVG).
     #[command(
-        after_help = "Examples:\n  gaitmap-experiments gait tripod --out figures/tripod\n  gaitmap-experiments gait tripod --failed-legs 1 --out figures/tripod_leg1\n  gaitmap-experiments gait --genome 0.7,0.6,...   (32 genes)"
+        after_help = "Examples:\n  gaitmap-experiments gait tripod --out figures/tripod\n  gaitmap-experiments gait tripod --failed-legs 1 --out figures/tripod_leg1\n  gaitmap-experiments gait --genome 0.7,0.6,...   (32 genes)\n  gaitmap-experiments gait --map exp/maps/200-seed2 --niche 135 --failed-legs 1,4 --out figures/adapted\n\nWith --map, the elite of niche --niche in that finished map is drawn: the best_niche of an\nadaptation case (cases.csv) is the gait M-BOA found for it."
     )]
     Gait(GaitArgs),
 }
