@@ -1,7 +1,8 @@
 //! The adaptation experiment: M-BOA on every finished map for the intact robot (S0) and each of
 //! the 21 damage combinations (22 cases per map), and the reference tripod under each, spread
-//! over all cores. Each case is appended to `adaptation/records.jsonl` (and synced) as soon as
-//! it is done, so an interrupted experiment skips its finished cases when run again. The
+//! over all cores. Each case is appended to `adaptation/records.jsonl` (in
+//! `adaptation-cully2015/` for that preset) and synced as soon as it is done, so an interrupted
+//! experiment skips its finished cases when run again. The
 //! records then give a tidy CSV and the reference layout: per size, one row per combination and
 //! one column per map.
 
@@ -157,7 +158,7 @@ pub fn run(
     let settings = MboaSettings::preset(preset);
     let dir = exp.adaptation_dir(preset);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let path = dir.join("records.jsonl");
+    let path = exp.adaptation_records(preset);
     let existing = read_records(&path)?;
     // Rewrite without a torn tail before appending.
     let clean: String = existing
@@ -245,15 +246,15 @@ pub fn run(
     });
     let ran = results.len();
     results.into_iter().collect::<Result<Vec<()>>>()?;
-    write_tables(&dir)?;
+    write_tables(&dir, &path)?;
     Ok((ran, existing.len()))
 }
 
 /// Writes `cases.csv`, `performance_tripod.dat` (the tripod's distance per combination,
 /// clipped at zero as in the paper) and, per size, `trials_{size}.dat` and
-/// `performance_{size}.dat`, into the adaptation directory `dir`.
-fn write_tables(dir: &Path) -> Result<()> {
-    let mut records = read_records(&dir.join("records.jsonl"))?;
+/// `performance_{size}.dat` from the records in `records`, into the adaptation directory `dir`.
+fn write_tables(dir: &Path, records: &Path) -> Result<()> {
+    let mut records = read_records(records)?;
     let order: Vec<String> = combinations().iter().map(|(_, f)| f.to_string()).collect();
     let rank = |f: &str| order.iter().position(|o| o == f).unwrap_or(usize::MAX);
     records.sort_by(|a, b| {

@@ -236,7 +236,7 @@ fn adapt_cmd(args: &AdaptArgs) -> Result<()> {
 fn stats_cmd(exp: &ExperimentDir) -> Result<()> {
     let (_, quality) = maps::quality_table(exp)?;
     for preset in PRESETS {
-        let records = adaptation::read_records(&exp.adaptation_dir(preset).join("records.jsonl"))?;
+        let records = adaptation::read_records(&exp.adaptation_records(preset))?;
         if records.is_empty() && preset != Preset::Mailer2021 {
             continue;
         }

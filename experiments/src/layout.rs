@@ -126,6 +126,11 @@ impl ExperimentDir {
             .join(format!("adaptation{}", preset_suffix(preset)))
     }
 
+    /// The case records of preset `preset`, one JSON line per case.
+    pub fn adaptation_records(&self, preset: Preset) -> PathBuf {
+        self.adaptation_dir(preset).join("records.jsonl")
+    }
+
     /// Where the figures go.
     pub fn figures_dir(&self) -> PathBuf {
         self.root.join("figures")

@@ -168,7 +168,7 @@ pub fn experiment_figures(exp: &ExperimentDir) -> Result<Vec<PathBuf>> {
     )?);
     let mut adapted = false;
     for preset in PRESETS {
-        let records = adaptation::read_records(&exp.adaptation_dir(preset).join("records.jsonl"))?;
+        let records = adaptation::read_records(&exp.adaptation_records(preset))?;
         if records.is_empty() {
             continue;
         }
