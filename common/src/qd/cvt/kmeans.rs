@@ -285,8 +285,8 @@ impl NearDrift {
         reach.iter_mut().for_each(|r| *r = 2.0 * (*r + largest));
         // Every centre's neighbours moved at most `typical`, except the few that moved more:
         // those tell the centres within reach of them, found from the mover's side.
-        let mut sorted = drift.to_vec();
-        let typical = *sorted.select_nth_unstable_by(k * 9 / 10, f64::total_cmp).1;
+        let mut drifts = drift.to_vec();
+        let typical = *drifts.select_nth_unstable_by(k * 9 / 10, f64::total_cmp).1;
         let farthest = reach.iter().copied().fold(0.0, f64::max) * (1.0 + 1e-9);
         let tree = KdTree::new(previous.to_vec(), dim);
         let movers: Vec<usize> = (0..k).filter(|&j| drift[j] > typical).collect();
@@ -309,9 +309,8 @@ impl NearDrift {
                 *d = d.max(drift[j]);
             }
         }
-        let drift = drift_near;
         NearDrift {
-            drift,
+            drift: drift_near,
             reach,
             largest,
         }
