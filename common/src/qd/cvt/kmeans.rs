@@ -2,8 +2,9 @@
 //! uniform samples of [0, 1]^dim, seeded, on all cores, with results independent of the number
 //! of threads (partial sums are merged in a fixed chunk order).
 //!
-//! Seeding uses the triangle inequality to touch only the clusters a new centre can steal from,
-//! and a Fenwick tree to draw the next centre in O(log N); Lloyd iterations keep Hamerly-style
+//! Seeding uses the triangle inequality to touch only the clusters a new centre can steal from
+//! (each cluster holding its members' coordinates, scanned on all cores at large k), and a
+//! Fenwick tree to draw the next centre in O(log N); Lloyd iterations keep Hamerly-style
 //! distance bounds so that points far from any boundary are not searched again.
 
 use super::kdtree::{squared_distance, KdTree};
@@ -69,13 +70,13 @@ pub fn compute(
     );
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let points: Vec<f64> = (0..samples * dim).map(|_| rng.random::<f64>()).collect();
-    let mut centres = seed_plus_plus(&points, dim, k, &mut rng, progress);
     let tolerance = RELATIVE_TOLERANCE * mean_variance(&points, dim);
-    // The Lloyd iterations read the samples chunk by chunk, regenerated: 48 MB fewer held at
-    // 1,000,000 samples, for a few milliseconds per iteration.
-    drop(points);
     let source = Samples { seed, samples, dim };
-    lloyd(&source, &mut centres, tolerance, threads.max(1), progress);
+    // The seeding consumes the samples; the Lloyd iterations read them chunk by chunk,
+    // regenerated: 48 MB fewer held at 1,000,000 samples, for a few milliseconds per iteration.
+    let threads = threads.max(1);
+    let mut centres = seed_plus_plus(points, &source, k, threads, &mut rng, progress);
+    lloyd(&source, &mut centres, tolerance, threads, progress);
     centres
 }
 
@@ -88,13 +89,25 @@ struct Samples {
 }
 
 impl Samples {
+    /// Sample `i` into `out` (`dim` values).
+    fn point(&self, i: usize, out: &mut [f64]) {
+        let mut rng = self.stream_at(i);
+        out.iter_mut().for_each(|v| *v = rng.random::<f64>());
+    }
+
+    /// The generator positioned at the first coordinate of sample `i`.
+    fn stream_at(&self, i: usize) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        // Each f64 takes one 64-bit draw, two 32-bit words of the stream.
+        rng.set_word_pos(2 * (i * self.dim) as u128);
+        rng
+    }
+
     /// Chunk `c` (samples `c * CHUNK` on, at most CHUNK of them) into `out`.
     fn chunk(&self, c: usize, out: &mut Vec<f64>) {
         let start = c * CHUNK;
         let end = ((c + 1) * CHUNK).min(self.samples);
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        // Each f64 takes one 64-bit draw, two 32-bit words of the stream.
-        rng.set_word_pos(2 * (start * self.dim) as u128);
+        let mut rng = self.stream_at(start);
         out.clear();
         out.extend((0..(end - start) * self.dim).map(|_| rng.random::<f64>()));
     }
@@ -112,25 +125,259 @@ pub fn inertia(centroids: &KdTree, dim: usize, samples: usize, seed: u64) -> f64
     total / samples as f64
 }
 
-/// k-means++: each new centre is a sample drawn with probability proportional to its squared
-/// distance to the nearest centre so far.
-fn seed_plus_plus(
-    points: &[f64],
+/// Sample entries side by side: index, squared distance to its cluster's centre, coordinates.
+struct Entries {
+    index: Vec<u32>,
+    nearest: Vec<f64>,
+    coords: Vec<f64>,
+}
+
+impl Entries {
+    fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    fn truncate(&mut self, len: usize, dim: usize) {
+        self.index.truncate(len);
+        self.nearest.truncate(len);
+        self.coords.truncate(len * dim);
+    }
+
+    /// Copies the `len` entries from `from` on to `to` on (the ranges may overlap).
+    fn move_within(&mut self, from: usize, len: usize, to: usize, dim: usize) {
+        self.index.copy_within(from..from + len, to);
+        self.nearest.copy_within(from..from + len, to);
+        self.coords
+            .copy_within(from * dim..(from + len) * dim, to * dim);
+    }
+}
+
+/// A cluster's members: `len` entries of the arena from `start`.
+#[derive(Clone, Copy)]
+struct Span {
+    start: usize,
+    len: usize,
+}
+
+/// One thread's share of the clusters: their spans and radii, and the stretch of the arena
+/// that holds them, which starts `offset` entries into it.
+struct Share<'a> {
+    spans: &'a mut [Span],
+    radius: &'a mut [f64],
+    offset: usize,
+    index: &'a mut [u32],
+    nearest: &'a mut [f64],
+    coords: &'a mut [f64],
+}
+
+/// Extra room of the arena beyond the samples, as a fraction of them: each compaction moves
+/// them all (a few tens of milliseconds at 1,000,000), and the room costs memory.
+const ARENA_SLACK: usize = 16;
+
+/// The seeding's clusters. Every sample is in one; the members are stored cluster after
+/// cluster in one arena, so that the scan of a cluster reads memory in order instead of jumping
+/// through arrays of all the samples. A cluster only loses members once made; a new one goes
+/// at the arena's end, and when the end reaches the capacity (fixed up front) the arena is
+/// compacted in place: no reallocation, and none of the scattered small allocations that a
+/// list per cluster leaves behind (tried first: they nearly doubled the seeding's memory).
+struct Clusters {
     dim: usize,
+    arena: Entries,
+    spans: Vec<Span>,
+    /// Each cluster's largest squared distance of a member to its centre.
+    radius: Vec<f64>,
+}
+
+impl Clusters {
+    /// One cluster of all the samples, at squared distances `nearest` from its centre.
+    fn new(mut coords: Vec<f64>, mut nearest: Vec<f64>, dim: usize) -> Clusters {
+        let n = nearest.len();
+        let slack = n / ARENA_SLACK + 64;
+        let mut index = Vec::with_capacity(n + slack);
+        index.extend(0..n as u32);
+        nearest.reserve_exact(slack);
+        coords.reserve_exact(slack * dim);
+        Clusters {
+            dim,
+            radius: vec![nearest.iter().copied().fold(0.0, f64::max)],
+            arena: Entries {
+                index,
+                nearest,
+                coords,
+            },
+            spans: vec![Span { start: 0, len: n }],
+        }
+    }
+
+    /// The clusters in consecutive shares of `per` clusters (the last may hold fewer).
+    fn shares(&mut self, per: usize) -> Vec<Share<'_>> {
+        let dim = self.dim;
+        let mut spans = &mut self.spans[..];
+        let mut radius = &mut self.radius[..];
+        let mut index = &mut self.arena.index[..];
+        let mut nearest = &mut self.arena.nearest[..];
+        let mut coords = &mut self.arena.coords[..];
+        let mut offset = 0;
+        let mut shares = Vec::new();
+        while !spans.is_empty() {
+            let take = per.min(spans.len());
+            let (mine, rest) = std::mem::take(&mut spans).split_at_mut(take);
+            spans = rest;
+            let (my_radius, rest) = std::mem::take(&mut radius).split_at_mut(take);
+            radius = rest;
+            let end = spans
+                .first()
+                .map_or(offset + index.len(), |next| next.start);
+            let (my_index, rest) = std::mem::take(&mut index).split_at_mut(end - offset);
+            index = rest;
+            let (my_nearest, rest) = std::mem::take(&mut nearest).split_at_mut(end - offset);
+            nearest = rest;
+            let (my_coords, rest) = std::mem::take(&mut coords).split_at_mut((end - offset) * dim);
+            coords = rest;
+            shares.push(Share {
+                spans: mine,
+                radius: my_radius,
+                offset,
+                index: my_index,
+                nearest: my_nearest,
+                coords: my_coords,
+            });
+            offset = end;
+        }
+        shares
+    }
+
+    /// Adds the cluster of the members `parts` stole, in their order. Their coordinates are
+    /// generated again from the samples' stream rather than carried: the first centres steal
+    /// hundreds of thousands of samples each, and carrying their coordinates cost 30 MB.
+    fn add(&mut self, parts: &[Stolen], source: &Samples) {
+        let len: usize = parts.iter().map(|p| p.index.len()).sum();
+        if self.arena.len() + len > self.arena.index.capacity() {
+            self.compact();
+        }
+        let start = self.arena.len();
+        let mut point = vec![0.0; self.dim];
+        for part in parts {
+            self.arena.index.extend_from_slice(&part.index);
+            self.arena.nearest.extend_from_slice(&part.nearest);
+            for &i in &part.index {
+                source.point(i as usize, &mut point);
+                self.arena.coords.extend_from_slice(&point);
+            }
+        }
+        self.spans.push(Span { start, len });
+        let radius = parts
+            .iter()
+            .flat_map(|p| &p.nearest)
+            .copied()
+            .fold(0.0, f64::max);
+        self.radius.push(radius);
+    }
+
+    /// Closes the gaps the clusters' lost members left, keeping every order.
+    fn compact(&mut self) {
+        let mut write = 0;
+        for span in &mut self.spans {
+            if span.start != write {
+                self.arena
+                    .move_within(span.start, span.len, write, self.dim);
+            }
+            span.start = write;
+            write += span.len;
+        }
+        self.arena.truncate(write, self.dim);
+    }
+}
+
+/// Below this many centres the seeding scans its clusters on one thread. Spawning per centre
+/// costs tens of microseconds: at k = 4,000 from 100,000 samples it made the seeding slower
+/// (1.3 s to 1.7 s when spawning from 256 centres on), at k = 40,000 from 1,000,000 it pays.
+const PARALLEL_FROM: usize = 8192;
+
+/// What a scan of some clusters takes from them for a new centre: the members now nearer to
+/// it (in cluster order), their squared distances to it, and by how much each one dropped.
+#[derive(Default)]
+struct Stolen {
+    index: Vec<u32>,
+    nearest: Vec<f64>,
+    deltas: Vec<f64>,
+}
+
+/// Moves the members of `share`'s clusters (whose centres are `centres`) that are nearer to
+/// `centre` into `stolen`, updating the radii.
+fn steal(share: Share<'_>, centres: &[f64], centre: &[f64], stolen: &mut Stolen) {
+    let dim = centre.len();
+    stolen.index.clear();
+    stolen.nearest.clear();
+    stolen.deltas.clear();
+    let Share {
+        spans,
+        radius,
+        offset,
+        index,
+        nearest,
+        coords,
+    } = share;
+    for ((span, radius), own) in spans.iter_mut().zip(radius).zip(centres.chunks_exact(dim)) {
+        // A point x of the cluster can only move if d(x, new) < d(x, own) <= radius, which
+        // needs d(own, new) < 2 radius.
+        let gap = squared_distance(own, centre);
+        if gap >= 4.0 * *radius {
+            continue;
+        }
+        let start = span.start - offset;
+        let mut new_radius = 0.0f64;
+        let mut kept = start;
+        for at in start..start + span.len {
+            let old = nearest[at];
+            // The same bound point by point: x stays unless d(own, new) < 2 d(x, own). Most
+            // members are decided here without reading their coordinates. The margin keeps
+            // rounding from ever skipping a point the distance would have moved.
+            if gap <= 4.0 * old * (1.0 + 1e-9) {
+                let d = squared_distance(&coords[at * dim..(at + 1) * dim], centre);
+                if d < old {
+                    stolen.index.push(index[at]);
+                    stolen.nearest.push(d);
+                    stolen.deltas.push(d - old);
+                    continue;
+                }
+            }
+            new_radius = new_radius.max(old);
+            if kept != at {
+                index[kept] = index[at];
+                nearest[kept] = old;
+                coords.copy_within(at * dim..(at + 1) * dim, kept * dim);
+            }
+            kept += 1;
+        }
+        span.len = kept - start;
+        *radius = new_radius;
+    }
+}
+
+/// k-means++: each new centre is a sample drawn with probability proportional to its squared
+/// distance to the nearest centre so far. Takes the samples (they become the clusters' arena).
+fn seed_plus_plus(
+    points: Vec<f64>,
+    source: &Samples,
     k: usize,
+    threads: usize,
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(CvtProgress),
 ) -> Vec<f64> {
+    let dim = source.dim;
     let n = points.len() / dim;
-    let point = |i: usize| &points[i * dim..(i + 1) * dim];
     let first = rng.random_range(0..n);
-    let mut centres: Vec<f64> = point(first).to_vec();
-    let mut nearest: Vec<f64> = (0..n)
-        .map(|i| squared_distance(point(i), point(first)))
+    let mut centres: Vec<f64> = points[first * dim..(first + 1) * dim].to_vec();
+    let nearest: Vec<f64> = points
+        .chunks_exact(dim)
+        .map(|p| squared_distance(p, &centres))
         .collect();
     let mut weights = Fenwick::new(&nearest);
-    let mut members: Vec<Vec<u32>> = vec![(0..n as u32).collect()];
-    let mut radius: Vec<f64> = vec![nearest.iter().copied().fold(0.0, f64::max)];
+    let mut clusters = Clusters::new(points, nearest, dim);
+    let mut centre = vec![0.0; dim];
+    // One buffer per thread for what its scan steals, kept across centres.
+    let mut parts: Vec<Stolen> = (0..threads).map(|_| Stolen::default()).collect();
     for c in 1..k {
         let total = weights.total();
         let chosen = if total > 0.0 {
@@ -138,50 +385,34 @@ fn seed_plus_plus(
         } else {
             rng.random_range(0..n)
         };
-        let centre = point(chosen).to_vec();
-        let mut stolen = Vec::new();
-        for j in 0..c {
-            // A point x of cluster j can only move if d(x, new) < d(x, c_j) <= r_j, which needs
-            // d(c_j, new) < 2 r_j.
-            let gap = squared_distance(&centres[j * dim..(j + 1) * dim], &centre);
-            if gap >= 4.0 * radius[j] {
-                continue;
+        source.point(chosen, &mut centre);
+        // The clusters are scanned in consecutive shares, one per thread, and the draws'
+        // weights updated afterwards in cluster order: the same sums whatever the threads.
+        let per = if c >= PARALLEL_FROM {
+            c.div_ceil(threads)
+        } else {
+            c
+        };
+        std::thread::scope(|scope| {
+            let mut shares = clusters
+                .shares(per)
+                .into_iter()
+                .zip(centres.chunks(per * dim))
+                .zip(&mut parts);
+            let ((share, own), out) = shares.next().expect("at least one cluster");
+            let centre = &centre;
+            for ((share, centres), out) in shares {
+                scope.spawn(move || steal(share, centres, centre, out));
             }
-            let mut new_radius = 0.0f64;
-            members[j].retain(|&i| {
-                let i = i as usize;
-                // The same bound point by point: x stays unless d(c_j, new) < 2 d(x, c_j). Most
-                // members are decided here without reading their coordinates. The margin keeps
-                // rounding from ever skipping a point the distance would have moved.
-                if gap > 4.0 * nearest[i] * (1.0 + 1e-9) {
-                    new_radius = new_radius.max(nearest[i]);
-                    return true;
-                }
-                let d = squared_distance(point(i), &centre);
-                if d < nearest[i] {
-                    weights.add(i, d - nearest[i]);
-                    nearest[i] = d;
-                    stolen.push(i as u32);
-                    false
-                } else {
-                    new_radius = new_radius.max(nearest[i]);
-                    true
-                }
-            });
-            radius[j] = new_radius;
-            // A cluster only shrinks; without this its list keeps the room of its largest size,
-            // and over k steps that adds up to tens of megabytes.
-            if members[j].capacity() > 2 * members[j].len() + 16 {
-                members[j].shrink_to_fit();
+            steal(share, own, centre, out);
+        });
+        let used = &parts[..c.div_ceil(per)];
+        for part in used {
+            for (&i, &delta) in part.index.iter().zip(&part.deltas) {
+                weights.add(i as usize, delta);
             }
         }
-        radius.push(
-            stolen
-                .iter()
-                .map(|&i| nearest[i as usize])
-                .fold(0.0, f64::max),
-        );
-        members.push(stolen);
+        clusters.add(used, source);
         centres.extend_from_slice(&centre);
         if c % 256 == 0 || c + 1 == k {
             progress(CvtProgress::Seeding { done: c + 1, k });
@@ -559,6 +790,27 @@ mod tests {
     }
 
     #[test]
+    fn the_seeding_is_the_same_on_one_thread_and_on_several() {
+        // Past PARALLEL_FROM the clusters are scanned in ranges on several threads; the
+        // weights must still be updated in the one-thread order, or the draws would differ.
+        let (k, dim, samples) = (PARALLEL_FROM + 300, 3, 3 * (PARALLEL_FROM + 300));
+        let seed = |threads: usize| {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let points: Vec<f64> = (0..samples * dim).map(|_| rng.random()).collect();
+            let source = Samples {
+                seed: 5,
+                samples,
+                dim,
+            };
+            seed_plus_plus(points, &source, k, threads, &mut rng, &mut |_| {})
+        };
+        let one = seed(1);
+        assert_eq!(one.len(), k * dim);
+        assert_eq!(one, seed(2));
+        assert_eq!(one, seed(3));
+    }
+
+    #[test]
     fn lloyd_lowers_the_inertia_of_the_seeding() {
         let params = CvtParams {
             k: 64,
@@ -570,7 +822,12 @@ mod tests {
         let points: Vec<f64> = (0..params.samples * 2)
             .map(|_| rng.random::<f64>())
             .collect();
-        let seeded = seed_plus_plus(&points, 2, params.k, &mut rng, &mut |_| {});
+        let source = Samples {
+            seed: params.seed,
+            samples: params.samples,
+            dim: 2,
+        };
+        let seeded = seed_plus_plus(points, &source, params.k, 2, &mut rng, &mut |_| {});
         let final_ = compute(params, 2, &mut |_| {});
         let before = inertia(&KdTree::new(seeded, 2), 2, 20_000, 77);
         let after = inertia(&KdTree::new(final_, 2), 2, 20_000, 77);
@@ -594,7 +851,13 @@ mod tests {
 
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         let points: Vec<f64> = (0..params.samples * 6).map(|_| rng.random()).collect();
-        let mut centres = seed_plus_plus(&points, 6, params.k, &mut rng, &mut |_| {});
+        let source = Samples {
+            seed: params.seed,
+            samples: params.samples,
+            dim: 6,
+        };
+        let mut centres =
+            seed_plus_plus(points.clone(), &source, params.k, 2, &mut rng, &mut |_| {});
         let tolerance = RELATIVE_TOLERANCE * mean_variance(&points, 6);
         let mut assigned = vec![0usize; params.samples];
         let mut iterations = 0;
