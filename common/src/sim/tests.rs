@@ -181,3 +181,62 @@ fn repeated_evaluations_are_bit_identical() {
     assert_eq!(bits(&first), bits(&second));
     assert_ne!(first.performance, 0.0);
 }
+
+#[test]
+fn evaluations_are_the_ones_earlier_builds_computed() {
+    // Changes meant to make the simulation cheaper without changing it (the position limits
+    // switched on only for steps in which they can act) must keep every bit: the 5-s tripod
+    // intact, with legs 1 and 4 locked, and a wider gait. A change that moves a value on
+    // purpose updates the hash here and says so.
+    let sim = simulator(5.0);
+    let wide = tripod_with(|p| {
+        p.v = 0.3;
+        for leg in &mut p.legs {
+            leg.s = 0.12;
+        }
+    });
+    let runs = [
+        (ReferenceGait::Tripod.genome(), Mode::MapBuilding),
+        (
+            ReferenceGait::Tripod.genome(),
+            Mode::with_failed(FailedLegs::of(&[1, 4])),
+        ),
+        (wide, Mode::MapBuilding),
+    ];
+    let mut bytes = Vec::new();
+    for (genome, mode) in runs {
+        let e = sim.evaluate(&genome, mode);
+        bytes.extend(e.performance.to_bits().to_le_bytes());
+        e.descriptor
+            .iter()
+            .for_each(|d| bytes.extend(d.to_bits().to_le_bytes()));
+        bytes.extend(e.termination.to_string().bytes());
+    }
+    let hash = crate::util::hash::Fnv1a::of(&bytes);
+    assert_eq!(hash, 0xe62b_46ec_cbef_7412, "hash {hash:#018x}");
+}
+
+#[test]
+fn a_joint_driven_past_its_limit_is_held_at_it() {
+    // The limits are switched on only for steps in which they can act; a servo told to go
+    // past one (the controller never does) must still be stopped there.
+    let model = RobotModel::embedded().expect("embedded robot");
+    let settings = SimSettings::default();
+    let limit = model.legs[0].joints[2].limits.upper;
+    let mut targets = [[0.0, 0.6, -1.8]; LEG_COUNT];
+    targets[0][2] = limit + 0.3;
+    let mut world = World::new(&model, &settings, 0.5, &targets, &[false; LEG_COUNT]);
+    for _ in 0..48 {
+        world.command(&targets, settings.servo_gain);
+        world.physics.step();
+    }
+    let q = world.joint_angles()[0][2];
+    assert!(
+        q <= limit + 0.01,
+        "tibia of leg 1 at {q:.4} rad, its upper limit {limit:.4}"
+    );
+    assert!(
+        q > limit - 0.05,
+        "tibia of leg 1 at {q:.4} rad, not pressed against {limit:.4}"
+    );
+}

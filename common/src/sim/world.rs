@@ -283,24 +283,34 @@ impl World {
     }
 
     /// Sets every working servo's desired velocity: clamp(gain * (target - q), -v_max, v_max).
-    /// Failed legs are left alone.
+    /// Failed legs are left alone. Then switches each joint's position limit on only for a step
+    /// in which it can act (see [`limit_can_act`]).
     pub fn command(&mut self, targets: &[[f64; JOINTS_PER_LEG]; LEG_COUNT], gain: f64) {
+        let inv_dt = self.physics.integration_parameters.inv_dt();
         let (mb, _) = self
             .physics
             .multibody_joints
             .get_mut(self.multibody)
             .expect("robot multibody");
-        let working = self.servos.iter().zip(targets).zip(&self.failed);
-        for ((servos, leg_targets), _) in working.filter(|(_, &failed)| !failed) {
+        let legs = self.servos.iter().zip(targets).zip(&self.failed);
+        for ((servos, leg_targets), &failed) in legs {
             for (servo, &target) in servos.iter().zip(leg_targets) {
                 let link = mb.link_mut(servo.link).expect("servo link");
-                let q = link.joint.coords()[3] as f64;
-                let v_max = servo.limits.velocity;
-                let velocity = (gain * (target - q)).clamp(-v_max, v_max);
-                let damping = link.joint.data.motors[JointAxis::AngX as usize].damping;
-                link.joint
-                    .data
-                    .set_motor_velocity(JointAxis::AngX, velocity as Real, damping);
+                let q = link.joint.coords()[3];
+                let data = &mut link.joint.data;
+                if !failed {
+                    let v_max = servo.limits.velocity;
+                    let velocity = (gain * (target - q as f64)).clamp(-v_max, v_max);
+                    let damping = data.motors[JointAxis::AngX as usize].damping;
+                    data.set_motor_velocity(JointAxis::AngX, velocity as Real, damping);
+                }
+                let limits = &data.limits[JointAxis::AngX as usize];
+                let velocity = data.motors[JointAxis::AngX as usize].target_vel;
+                if limit_can_act(q, velocity, [limits.min, limits.max], inv_dt) {
+                    data.limit_axes.insert(JointAxesMask::ANG_X);
+                } else {
+                    data.limit_axes.remove(JointAxesMask::ANG_X);
+                }
             }
         }
     }
@@ -370,6 +380,16 @@ impl World {
             Some((self.part(pair.collider1)?, self.part(pair.collider2)?))
         })
     }
+}
+
+/// Whether a joint's position limit can change anything in the coming step. Rapier adds a row
+/// for every enabled limit in every step, solved against the 24-DoF mass matrix in each PGS
+/// iteration, but the row can only push while the joint is already past a limit, and the
+/// limit's only other effect is to cap the motor's velocity at what reaches the limit in one
+/// step. This is Rapier's own test for both (in its f32 arithmetic): with the limit switched off
+/// whenever it is false, every step is bit for bit what it was with all limits on.
+fn limit_can_act(q: Real, velocity: Real, [lower, upper]: [Real; 2], inv_dt: Real) -> bool {
+    q < lower || upper < q || velocity < (lower - q) * inv_dt || velocity > (upper - q) * inv_dt
 }
 
 fn record_part(parts: &mut Vec<Option<Part>>, collider: ColliderHandle, part: Part) {
