@@ -47,6 +47,7 @@ pub struct StatusArgs {
 /// Flags of `cvt`.
 #[derive(Args)]
 pub struct CvtArgs {
+    /// Centroids to compute (the map's niches, k).
     #[arg(long)]
     niches: usize,
     /// Dimension of the behaviour space.
@@ -55,11 +56,14 @@ pub struct CvtArgs {
     /// Uniform samples to compute them from.
     #[arg(long, default_value_t = 1_000_000)]
     samples: usize,
+    /// Seed of the samples and of the k-means++ draws (with k and the samples, it fixes the
+    /// centroids).
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Output file (default: centroids_{k}_{dim}.dat).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Threads to compute on (default: all cores); the centroids do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
 }
