@@ -38,7 +38,7 @@ pub fn centroids(config: &RunConfig, cache: &Path, threads: usize) -> Result<Arc
 /// Hands the memory the CVT freed back to the system. Computing a 40,000-centroid CVT frees
 /// tens of megabytes that glibc's allocator keeps in its heaps, and the run did not reuse
 /// them: its peak was those leftovers plus its own memory (114 MB at 40,000 niches, 88 with
-/// this; a fixed `MALLOC_MMAP_THRESHOLD_` gave 88 too, but 40 % slower).
+/// this; a fixed `MALLOC_MMAP_THRESHOLD_` gave 88 too, but the run took 1:47 instead of 1:21).
 fn release_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: malloc_trim only returns unused pages of the allocator's heaps to the system.
