@@ -37,8 +37,14 @@ fn main() {
         });
         let total = start.elapsed().as_secs_f64();
         let inertia = kmeans::inertia(centroids.tree(), params.dim, 200_000, 99);
+        // The issue's goal is for the paper's map: 40,000 centroids from 1,000,000 samples.
+        let goal = if params.k == 40_000 {
+            "; goal <= 60 s on 2 cores"
+        } else {
+            ""
+        };
         println!(
-            "  k = {}, {} samples: {total:.1} s ({seeded_at:.1} s k-means++ seeding, {iterations} Lloyd iterations), \
+            "  k = {}, {} samples: {total:.1} s ({seeded_at:.1} s k-means++ seeding, {iterations} Lloyd iterations{goal}), \
              inertia {inertia:.6e} on 200,000 fresh samples",
             params.k, params.samples
         );

@@ -481,6 +481,9 @@ fn lloyd(
 }
 
 /// How far, per centre, the second-nearest centre of its points can have come closer.
+/// Centres per task when [`NearDrift::new`] spreads its queries over the cores.
+const CENTRES_PER_TASK: usize = 512;
+
 /// Hamerly's bound lowers every point's second-nearest distance by the largest drift of all k
 /// centres, and at large k a few centres near the cube's faces keep that large while most
 /// settle; only the centres near a point can become its nearest.
@@ -515,31 +518,35 @@ impl NearDrift {
         }
         reach.iter_mut().for_each(|r| *r = 2.0 * (*r + largest));
         // Every centre's neighbours moved at most `typical`, except the few that moved more:
-        // those tell the centres within reach of them, found from the mover's side.
+        // each centre looks for those within its reach in a tree of the movers alone. (Asking
+        // from the movers' side needs the largest reach of all as every query's radius: at
+        // k = 40,000 that was a tenth of the CVT's time.)
         let mut drifts = drift.to_vec();
         let typical = *drifts.select_nth_unstable_by(k * 9 / 10, f64::total_cmp).1;
-        let farthest = reach.iter().copied().fold(0.0, f64::max) * (1.0 + 1e-9);
-        let tree = KdTree::new(previous.to_vec(), dim);
         let movers: Vec<usize> = (0..k).filter(|&j| drift[j] > typical).collect();
-        let heard = map_on_cores(&movers, threads, |&j| {
-            let mut near = Vec::new();
-            let centre = &previous[j * dim..(j + 1) * dim];
-            tree.for_each_within(centre, farthest * farthest, &mut |a, d2| {
-                // The margin keeps rounding from ever leaving out a centre the bound needs.
-                let r = reach[a] * (1.0 + 1e-9);
-                if a != j && d2 <= r * r {
-                    near.push(a as u32);
-                }
-            });
-            near
-        });
-        let mut drift_near = vec![typical; k];
-        for (&j, near) in movers.iter().zip(&heard) {
-            for &a in near {
-                let d = &mut drift_near[a as usize];
-                *d = d.max(drift[j]);
-            }
-        }
+        let at = |j: usize| &previous[j * dim..(j + 1) * dim];
+        let movers_tree = KdTree::new(movers.iter().flat_map(|&j| at(j)).copied().collect(), dim);
+        let ranges: Vec<std::ops::Range<usize>> = (0..k)
+            .step_by(CENTRES_PER_TASK)
+            .map(|start| start..(start + CENTRES_PER_TASK).min(k))
+            .collect();
+        let drift_near = map_on_cores(&ranges, threads, |range| {
+            range
+                .clone()
+                .map(|a| {
+                    // The margin keeps rounding from ever leaving out a mover the bound needs.
+                    let r = reach[a] * (1.0 + 1e-9);
+                    let mut near = typical;
+                    movers_tree.for_each_within(at(a), r * r, &mut |m, _| {
+                        if movers[m] != a {
+                            near = near.max(drift[movers[m]]);
+                        }
+                    });
+                    near
+                })
+                .collect::<Vec<f64>>()
+        })
+        .concat();
         NearDrift {
             drift: drift_near,
             reach,
