@@ -89,10 +89,10 @@ struct Samples {
 }
 
 impl Samples {
-    /// Sample `i` into `out` (`dim` values).
-    fn point(&self, i: usize, out: &mut [f64]) {
+    /// Appends sample `i` (`dim` values) to `out`.
+    fn push_point(&self, i: usize, out: &mut Vec<f64>) {
         let mut rng = self.stream_at(i);
-        out.iter_mut().for_each(|v| *v = rng.random::<f64>());
+        out.extend((0..self.dim).map(|_| rng.random::<f64>()));
     }
 
     /// The generator positioned at the first coordinate of sample `i`.
@@ -143,13 +143,28 @@ impl Entries {
         self.coords.truncate(len * dim);
     }
 
-    /// Copies the `len` entries from `from` on to `to` on (the ranges may overlap).
     fn move_within(&mut self, from: usize, len: usize, to: usize, dim: usize) {
-        self.index.copy_within(from..from + len, to);
-        self.nearest.copy_within(from..from + len, to);
-        self.coords
-            .copy_within(from * dim..(from + len) * dim, to * dim);
+        let entries = (
+            &mut self.index[..],
+            &mut self.nearest[..],
+            &mut self.coords[..],
+        );
+        move_entries(entries, from, len, to, dim);
     }
+}
+
+/// Copies the `len` entries from `from` on to `to` on (the ranges may overlap) in side-by-side
+/// arrays of entries: indices, distances, coordinates.
+fn move_entries(
+    (index, nearest, coords): (&mut [u32], &mut [f64], &mut [f64]),
+    from: usize,
+    len: usize,
+    to: usize,
+    dim: usize,
+) {
+    index.copy_within(from..from + len, to);
+    nearest.copy_within(from..from + len, to);
+    coords.copy_within(from * dim..(from + len) * dim, to * dim);
 }
 
 /// A cluster's members: `len` entries of the arena from `start`.
@@ -256,13 +271,11 @@ impl Clusters {
             self.compact();
         }
         let start = self.arena.len();
-        let mut point = vec![0.0; self.dim];
         for part in parts {
             self.arena.index.extend_from_slice(&part.index);
             self.arena.nearest.extend_from_slice(&part.nearest);
             for &i in &part.index {
-                source.point(i as usize, &mut point);
-                self.arena.coords.extend_from_slice(&point);
+                source.push_point(i as usize, &mut self.arena.coords);
             }
         }
         self.spans.push(Span { start, len });
@@ -344,9 +357,7 @@ fn steal(share: Share<'_>, centres: &[f64], centre: &[f64], stolen: &mut Stolen)
             }
             new_radius = new_radius.max(old);
             if kept != at {
-                index[kept] = index[at];
-                nearest[kept] = old;
-                coords.copy_within(at * dim..(at + 1) * dim, kept * dim);
+                move_entries((&mut *index, &mut *nearest, &mut *coords), at, 1, kept, dim);
             }
             kept += 1;
         }
@@ -375,7 +386,7 @@ fn seed_plus_plus(
         .collect();
     let mut weights = Fenwick::new(&nearest);
     let mut clusters = Clusters::new(points, nearest, dim);
-    let mut centre = vec![0.0; dim];
+    let mut centre = Vec::with_capacity(dim);
     // One buffer per thread for what its scan steals, kept across centres.
     let mut parts: Vec<Stolen> = (0..threads).map(|_| Stolen::default()).collect();
     for c in 1..k {
@@ -385,7 +396,8 @@ fn seed_plus_plus(
         } else {
             rng.random_range(0..n)
         };
-        source.point(chosen, &mut centre);
+        centre.clear();
+        source.push_point(chosen, &mut centre);
         // The clusters are scanned in consecutive shares, one per thread, and the draws'
         // weights updated afterwards in cluster order: the same sums whatever the threads.
         let per = if c >= PARALLEL_FROM {
@@ -480,10 +492,10 @@ fn lloyd(
     }
 }
 
-/// How far, per centre, the second-nearest centre of its points can have come closer.
 /// Centres per task when [`NearDrift::new`] spreads its queries over the cores.
 const CENTRES_PER_TASK: usize = 512;
 
+/// How far, per centre, the second-nearest centre of its points can have come closer.
 /// Hamerly's bound lowers every point's second-nearest distance by the largest drift of all k
 /// centres, and at large k a few centres near the cube's faces keep that large while most
 /// settle; only the centres near a point can become its nearest.
