@@ -104,11 +104,7 @@ impl Results {
     /// descriptor, so a master does this as results come in, on many threads, and its run loop
     /// only places them.
     pub fn locate(&mut self, centroids: &Centroids) {
-        self.niches = self
-            .descriptors
-            .chunks_exact(centroids.dim)
-            .map(|d| centroids.niche_of(d) as u32)
-            .collect();
+        self.niches = centroids.tree().nearest_each(&self.descriptors);
     }
 }
 
@@ -256,16 +252,25 @@ impl MapElites {
     pub fn insert(&mut self, genomes: &[f64], results: &Results) -> GenerationReport {
         let g = self.archive.genome_len();
         let dim = self.archive.centroids().dim;
-        let located = results.niches.len() == results.performance.len();
+        let found;
+        let niches = if results.niches.len() == results.performance.len() {
+            &results.niches
+        } else {
+            found = self
+                .archive
+                .centroids()
+                .tree()
+                .nearest_each(&results.descriptors);
+            &found
+        };
         for (i, genome) in genomes.chunks(g).enumerate() {
             let descriptor = &results.descriptors[i * dim..(i + 1) * dim];
-            let niche = if located {
-                results.niches[i] as usize
-            } else {
-                self.archive.centroids().niche_of(descriptor)
-            };
-            self.archive
-                .insert_in(niche, genome, results.performance[i], descriptor);
+            self.archive.insert_in(
+                niches[i] as usize,
+                genome,
+                results.performance[i],
+                descriptor,
+            );
         }
         let n = (genomes.len() / g) as u64;
         self.evaluations += n;
@@ -555,5 +560,39 @@ mod tests {
             MapElites::from_bytes(small_config(), &bytes),
             Err(StateError::Corrupt)
         ));
+    }
+
+    /// A map built with each operator, hashed: the bits earlier builds produced (taken from the
+    /// build before SBX was computed in blocks of genes).
+    #[test]
+    fn breeding_gives_the_maps_earlier_builds_gave() {
+        let task = Rastrigin {
+            genome_len: 13,
+            descriptor_dim: 2,
+        };
+        let mut hashes = Vec::new();
+        for variation in [
+            Variation::default(),
+            Variation::ISO_LINE_DD,
+            Variation::POLYNOMIAL,
+        ] {
+            let config = EngineConfig {
+                variation,
+                budget: 3_000,
+                ..small_config()
+            };
+            let mut engine = MapElites::new(config, centroids(100, 2), 13);
+            engine.run(&task, &mut |_, _| {});
+            hashes.push(crate::util::hash::Fnv1a::of(&engine.to_bytes()));
+        }
+        assert_eq!(
+            hashes,
+            [
+                0x5696_16fc_b145_4a7a,
+                0x2029_8f31_6355_1f82,
+                0x95e0_81cc_18f3_e69b
+            ],
+            "{hashes:#018x?}"
+        );
     }
 }

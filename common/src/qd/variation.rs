@@ -80,63 +80,87 @@ impl Variation {
 ///
 /// Written without data-dependent branches (the pick, the parents' order and the side of the
 /// spread distribution are coin flips a processor cannot predict), with the same arithmetic, in
-/// the same order, as the branching form.
+/// the same order, as the branching form, and [`LANES`] genes at a time: the divisions and the
+/// integer power of a block are computed side by side in vector registers, and only the
+/// fractional power is a call per gene.
 fn sbx(x: &[f64], y: &[f64], eta: f64, child: &mut [f64], rng: &mut impl Rng) {
     let exponent = 1.0 / (eta + 1.0);
     // beta^-(eta + 1) is an integer power for the usual integer eta.
     let integral = (eta + 1.0).fract() == 0.0 && eta + 1.0 <= i32::MAX as f64;
-    let decay = |beta: f64| {
-        if integral {
-            powi(beta, -(eta as i32 + 1))
-        } else {
-            beta.powf(-(eta + 1.0))
+    let genes = x
+        .chunks(LANES)
+        .zip(y.chunks(LANES))
+        .zip(child.chunks_mut(LANES));
+    for ((x, y), child) in genes {
+        let n = x.len();
+        // Lanes past the genome's end compute a harmless gene (parents 0 and 1) and are dropped.
+        let (mut u, mut pick, mut lo, mut hi) =
+            ([0.5; LANES], [0.0; LANES], [0.0; LANES], [1.0; LANES]);
+        for i in 0..n {
+            u[i] = rng.random();
+            pick[i] = rng.random();
+            lo[i] = x[i].min(y[i]);
+            hi[i] = x[i].max(y[i]);
         }
-    };
-    for i in 0..x.len() {
-        let u: f64 = rng.random();
-        let pick: f64 = rng.random();
-        if (x[i] - y[i]).abs() <= 1e-15 {
-            child[i] = x[i];
-            continue;
+        let mut beta = [0.0; LANES];
+        for i in 0..LANES {
+            // Only the child that is picked is computed: c2 (above) with probability 0.5, else c1.
+            let room = if pick[i] <= 0.5 { 1.0 - hi[i] } else { lo[i] };
+            beta[i] = 1.0 + 2.0 * room / (hi[i] - lo[i]);
         }
-        let (lo, hi) = (x[i].min(y[i]), x[i].max(y[i]));
-        let gap = hi - lo;
-        // Only the child that is picked is computed: c2 (above) with probability 0.5, else c1.
-        let upper = pick <= 0.5;
-        let room = if upper { 1.0 - hi } else { lo };
-        let beta = 1.0 + 2.0 * room / gap;
-        let alpha = 2.0 - decay(beta);
-        let inner = u * alpha;
-        let base = if u <= 1.0 / alpha {
-            inner
+        let decay = if integral {
+            powi_lanes(beta, -(eta as i32 + 1))
         } else {
-            1.0 / (2.0 - inner)
+            beta.map(|b| b.powf(-(eta + 1.0)))
         };
-        let spread = base.powf(exponent) * gap;
-        let c = 0.5 * (lo + hi + if upper { spread } else { -spread });
-        child[i] = c.clamp(0.0, 1.0);
+        let mut base = [0.0; LANES];
+        for i in 0..LANES {
+            let alpha = 2.0 - decay[i];
+            let inner = u[i] * alpha;
+            base[i] = if u[i] <= 1.0 / alpha {
+                inner
+            } else {
+                1.0 / (2.0 - inner)
+            };
+        }
+        for i in 0..n {
+            let spread = base[i].powf(exponent) * (hi[i] - lo[i]);
+            let c = 0.5 * (lo[i] + hi[i] + if pick[i] <= 0.5 { spread } else { -spread });
+            child[i] = if (x[i] - y[i]).abs() <= 1e-15 {
+                x[i]
+            } else {
+                c.clamp(0.0, 1.0)
+            };
+        }
     }
 }
 
-/// `a` to the integer power `n` by repeated squaring, multiplying in the order the compiler's
-/// runtime (`__powidf2`, which `f64::powi` calls) does, so the value is the same, without the
-/// call.
+/// Genes of an SBX block.
+const LANES: usize = 8;
+
+/// Every lane of `a` to the integer power `n` by repeated squaring, multiplying in the order the
+/// compiler's runtime (`__powidf2`, which `f64::powi` calls) does, so the values are the same,
+/// without the call.
 #[inline]
-fn powi(mut a: f64, n: i32) -> f64 {
+fn powi_lanes(mut a: [f64; LANES], n: i32) -> [f64; LANES] {
     let mut b = n;
-    let mut r = 1.0;
+    let mut r = [1.0; LANES];
     loop {
         if b & 1 != 0 {
-            r *= a;
+            for (r, a) in r.iter_mut().zip(&a) {
+                *r *= a;
+            }
         }
         b /= 2;
         if b == 0 {
             break;
         }
-        a *= a;
+        for a in &mut a {
+            *a *= *a;
+        }
     }
     if n < 0 {
-        1.0 / r
+        r.map(|r| 1.0 / r)
     } else {
         r
     }
@@ -171,20 +195,27 @@ mod tests {
     }
 
     #[test]
-    fn powi_gives_what_f64_powi_gives() {
+    fn powi_lanes_gives_what_f64_powi_gives() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        for _ in 0..10_000 {
-            let a = 1.0 + 40.0 * rng.random::<f64>();
+        for _ in 0..2_000 {
+            let a: [f64; LANES] = std::array::from_fn(|_| 1.0 + 40.0 * rng.random::<f64>());
             for n in [-21, -11, -6, -1, 0, 1, 2, 7, 11] {
-                assert_eq!(powi(a, n).to_bits(), a.powi(n).to_bits(), "{a}^{n}");
+                let expected = a.map(|a| a.powi(n).to_bits());
+                assert_eq!(powi_lanes(a, n).map(f64::to_bits), expected, "{a:?}^{n}");
             }
         }
     }
 
-    /// SBX as the operator is usually written (both children, then a pick), with f64::powi.
+    /// SBX as the operator is usually written (both children, then a pick), with f64::powi for an
+    /// integer eta + 1.
     fn textbook_sbx(x: &[f64], y: &[f64], eta: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
         let spread = |u: f64, beta: f64| {
-            let alpha = 2.0 - beta.powi(-(eta as i32 + 1));
+            let decay = if (eta + 1.0).fract() == 0.0 {
+                beta.powi(-(eta as i32 + 1))
+            } else {
+                beta.powf(-(eta + 1.0))
+            };
+            let alpha = 2.0 - decay;
             if u <= 1.0 / alpha {
                 (u * alpha).powf(1.0 / (eta + 1.0))
             } else {
@@ -214,14 +245,15 @@ mod tests {
     #[test]
     fn sbx_is_the_textbook_operator_bit_for_bit() {
         let mut parents = ChaCha8Rng::seed_from_u64(10);
-        for eta in [10.0, 2.0, 20.0] {
+        // Genomes of whole blocks of lanes and of parts of one, integer and fractional eta.
+        for (eta, genes) in [(10.0, 32), (2.0, 10), (20.0, 3), (2.5, 13)] {
             let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(11), ChaCha8Rng::seed_from_u64(11));
             for _ in 0..2000 {
-                let x: Vec<f64> = (0..32).map(|_| parents.random()).collect();
-                let mut y: Vec<f64> = (0..32).map(|_| parents.random()).collect();
+                let x: Vec<f64> = (0..genes).map(|_| parents.random()).collect();
+                let mut y: Vec<f64> = (0..genes).map(|_| parents.random()).collect();
                 y[0] = x[0]; // a shared gene
                 y[1] = if x[1] < 0.5 { 0.0 } else { 1.0 }; // a parent on the bound
-                let mut child = vec![0.0; 32];
+                let mut child = vec![0.0; genes];
                 Variation::Sbx { eta }.apply(&x, &y, &mut child, &mut a);
                 let expected = textbook_sbx(&x, &y, eta, &mut b);
                 let bits = |v: &[f64]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();

@@ -138,6 +138,44 @@ impl KdTree {
         best[0]
     }
 
+    /// The index of the point nearest to each of `queries` (flat, `dim` values each), as
+    /// [`KdTree::nearest`] finds it. The queries are searched grouped by the leaf each one falls
+    /// in, so that consecutive searches walk the same nodes and leaves while they are in the
+    /// cache.
+    pub fn nearest_each(&self, queries: &[f64]) -> Vec<u32> {
+        let mut keyed: Vec<u64> = queries
+            .chunks_exact(self.dim)
+            .enumerate()
+            .map(|(i, q)| (u64::from(self.home_leaf(q)) << 32) | i as u64)
+            .collect();
+        keyed.sort_unstable();
+        let mut nearest = vec![0; keyed.len()];
+        for key in keyed {
+            let i = key as u32 as usize;
+            nearest[i] = self.nearest(&queries[i * self.dim..(i + 1) * self.dim]).0 as u32;
+        }
+        nearest
+    }
+
+    /// The leaf a search for `query` visits first.
+    fn home_leaf(&self, query: &[f64]) -> u32 {
+        let mut node = 0;
+        while let Some(&Node::Split {
+            axis,
+            value,
+            left,
+            right,
+        }) = self.nodes.get(node as usize)
+        {
+            node = if query[axis as usize] - value < 0.0 {
+                left
+            } else {
+                right
+            };
+        }
+        node
+    }
+
     /// The nearest point's index, its squared distance, and the second-nearest squared distance
     /// (infinite when the tree holds one point).
     pub fn nearest_two(&self, query: &[f64]) -> (usize, f64, f64) {
@@ -304,6 +342,23 @@ mod tests {
                 .unwrap();
             assert_eq!(tree.nearest(&q), brute);
         }
+    }
+
+    #[test]
+    fn nearest_each_answers_as_nearest_does() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let dim = 6;
+        let tree = KdTree::new((0..3000 * dim).map(|_| rng.random()).collect(), dim);
+        let queries: Vec<f64> = (0..700 * dim)
+            .map(|_| rng.random_range(-0.1..1.1))
+            .collect();
+        let each = tree.nearest_each(&queries);
+        let one_by_one: Vec<u32> = queries
+            .chunks(dim)
+            .map(|q| tree.nearest(q).0 as u32)
+            .collect();
+        assert_eq!(each, one_by_one);
+        assert!(tree.nearest_each(&[]).is_empty());
     }
 
     #[test]
