@@ -46,6 +46,7 @@ fn main() {
         inserting += t.elapsed();
     }
     let after = resident_bytes();
+    let query_ns = nearest_query_ns(engine.archive().centroids(), &mut rng);
     let n = engine.evaluations() as f64;
     let overhead = (breeding + inserting).as_secs_f64();
     println!(
@@ -63,6 +64,10 @@ fn main() {
         evaluating.as_secs_f64() / n * 1e9
     );
     println!(
+        "  nearest-centroid query alone: {query_ns:.0} ns (200,000 uniform descriptors in \
+         batches of 2390, fastest of 5 passes)"
+    );
+    println!(
         "  archive: {} of {NICHES} niches filled after {} evaluations; {:.1} MB of archive data \
          (genomes, descriptors, performances); resident memory grew {:.1} MB for the centroids and k-d tree \
          and {:.1} MB for the run",
@@ -72,6 +77,21 @@ fn main() {
         with_centroids.saturating_sub(before) as f64 / 1e6,
         after.saturating_sub(with_centroids) as f64 / 1e6,
     );
+}
+
+/// Nanoseconds per niche lookup, as a master's network threads do them (a batch at a time),
+/// over uniform descriptors: the fastest of five passes, since this machine's speed wanders.
+fn nearest_query_ns(centroids: &Centroids, rng: &mut impl Rng) -> f64 {
+    let queries: Vec<f64> = (0..200_000 * centroids.dim).map(|_| rng.random()).collect();
+    let mut fastest = Duration::MAX;
+    for _ in 0..5 {
+        let t = Instant::now();
+        for batch in queries.chunks(2390 * centroids.dim) {
+            std::hint::black_box(centroids.tree().nearest_each(batch));
+        }
+        fastest = fastest.min(t.elapsed());
+    }
+    fastest.as_secs_f64() / 200_000.0 * 1e9
 }
 
 /// Resident set size from /proc (0 where it is not available).

@@ -9,9 +9,16 @@ pub struct KdTree {
     /// Point indices, permuted so every node covers a contiguous range.
     order: Vec<u32>,
     /// The points in `order`, one leaf after another, each leaf stored axis by axis (all its
-    /// first coordinates, then all its second ones...): a leaf's distances are then computed
-    /// several points at a time, each summed over the axes in order as [`squared_distance`] does.
+    /// first coordinates, then all its second ones...), each axis padded with infinities to a
+    /// whole number of [`LANES`]: a leaf's distances are then computed [`LANES`] points at a
+    /// time in registers, each summed over the axes in order as [`squared_distance`] does.
     leaf_columns: Vec<f64>,
+    /// The same columns rounded to `f32`: half the bytes, so a search's leaves stay in the
+    /// cache, and twice the points per register. A search ranks points by these within a
+    /// margin that bounds their rounding, then by their exact distance (see [`Probe`]).
+    leaf_columns32: Vec<f32>,
+    /// The largest magnitude of any point's coordinate on each axis, for that margin.
+    largest: Vec<f64>,
     nodes: Vec<Node>,
 }
 
@@ -20,6 +27,8 @@ enum Node {
     Leaf {
         start: u32,
         end: u32,
+        /// Where the leaf's columns begin in `leaf_columns`.
+        columns: u32,
     },
     Split {
         axis: u32,
@@ -49,24 +58,42 @@ impl KdTree {
             points,
             order: (0..n as u32).collect(),
             leaf_columns: Vec::new(),
+            leaf_columns32: Vec::new(),
+            largest: Vec::new(),
             nodes: Vec::new(),
         };
         if n > 0 {
             tree.build(0, n);
         }
-        tree.leaf_columns = vec![0.0; tree.points.len()];
-        for node in &tree.nodes {
-            if let Node::Leaf { start, end } = *node {
-                let (start, end) = (start as usize, end as usize);
-                let columns = &mut tree.leaf_columns[start * dim..end * dim];
+        let mut leaf_columns = Vec::new();
+        for node in &mut tree.nodes {
+            if let Node::Leaf {
+                start,
+                end,
+                columns,
+            } = node
+            {
+                let (start, end) = (*start as usize, *end as usize);
+                let stride = (end - start).next_multiple_of(LANES);
+                *columns = u32::try_from(leaf_columns.len()).expect("fewer than 2^32 coordinates");
+                leaf_columns.resize(leaf_columns.len() + stride * dim, f64::INFINITY);
+                let leaf = &mut leaf_columns[*columns as usize..];
                 for (j, &i) in tree.order[start..end].iter().enumerate() {
                     let point = &tree.points[i as usize * dim..(i as usize + 1) * dim];
                     for (axis, &v) in point.iter().enumerate() {
-                        columns[axis * (end - start) + j] = v;
+                        leaf[axis * stride + j] = v;
                     }
                 }
             }
         }
+        tree.leaf_columns32 = leaf_columns.iter().map(|&v| v as f32).collect();
+        tree.leaf_columns = leaf_columns;
+        tree.largest = (0..dim)
+            .map(|axis| {
+                let column = tree.points.iter().skip(axis).step_by(dim);
+                column.fold(0.0, |m: f64, v| m.max(v.abs()))
+            })
+            .collect();
         tree
     }
 
@@ -91,6 +118,7 @@ impl KdTree {
             self.nodes.push(Node::Leaf {
                 start: start as u32,
                 end: end as u32,
+                columns: 0,
             });
             return id;
         }
@@ -201,12 +229,21 @@ impl KdTree {
         visit: &mut impl FnMut(usize, f64),
     ) {
         match self.nodes[node as usize] {
-            Node::Leaf { start, end } => {
-                let (start, end) = (start as usize, end as usize);
-                let distances = self.leaf_distances(start, end, query);
-                for (&i, &d) in self.order[start..end].iter().zip(&distances) {
-                    if d <= radius2 {
-                        visit(i as usize, d);
+            Node::Leaf {
+                start,
+                end,
+                columns,
+            } => {
+                let leaf = self.leaf(start, end, columns);
+                for (block, order) in self.order[start as usize..end as usize]
+                    .chunks(LANES)
+                    .enumerate()
+                {
+                    let distances = leaf.distances(block, query);
+                    for (&i, &d) in order.iter().zip(&distances) {
+                        if d <= radius2 {
+                            visit(i as usize, d);
+                        }
                     }
                 }
             }
@@ -234,12 +271,26 @@ impl KdTree {
         }
         // Per-axis offset of the query from the current cell, for the incremental lower bound
         // on the distance to a cell (Arya & Mount): far cells are pruned on their whole box.
-        let mut offset = [0.0f64; MAX_DIM];
-        if self.dim <= MAX_DIM {
-            self.search(0, query, best, 0.0, &mut offset);
+        let (mut offset, mut query32) = ([0.0f64; MAX_DIM], [0.0f32; MAX_DIM]);
+        let (mut offset_vec, mut query32_vec);
+        let (offset, query32) = if self.dim <= MAX_DIM {
+            (&mut offset[..self.dim], &mut query32[..self.dim])
         } else {
-            let mut offset = vec![0.0; self.dim];
-            self.search(0, query, best, 0.0, &mut offset);
+            offset_vec = vec![0.0; self.dim];
+            query32_vec = vec![0.0; self.dim];
+            (&mut offset_vec[..], &mut query32_vec[..])
+        };
+        match Probe::new(query, query32, &self.largest) {
+            Some(probe) => self.search(0, &probe, best, 0.0, offset),
+            None => self.scan(query, best),
+        }
+    }
+
+    /// What [`KdTree::search`] finds, by looking at every point: for queries whose distances
+    /// `f32` cannot hold.
+    fn scan<const N: usize>(&self, query: &[f64], best: &mut [(usize, f64); N]) {
+        for i in 0..self.len() {
+            keep_nearest(best, i, squared_distance(self.point(i), query));
         }
     }
 
@@ -247,27 +298,42 @@ impl KdTree {
     fn search<const N: usize>(
         &self,
         node: u32,
-        query: &[f64],
+        probe: &Probe<'_>,
         best: &mut [(usize, f64); N],
         bound: f64,
         offset: &mut [f64],
     ) {
         match self.nodes[node as usize] {
-            Node::Leaf { start, end } => {
-                let (start, end) = (start as usize, end as usize);
-                let distances = self.leaf_distances(start, end, query);
-                for (&i, &d) in self.order[start..end].iter().zip(&distances) {
-                    let i = i as usize;
-                    let last = &best[N - 1];
-                    if d < last.1 || (d == last.1 && i < last.0) {
-                        let mut at = N - 1;
-                        while at > 0
-                            && (d < best[at - 1].1 || (d == best[at - 1].1 && i < best[at - 1].0))
-                        {
-                            best[at] = best[at - 1];
-                            at -= 1;
+            Node::Leaf {
+                start,
+                end,
+                columns,
+            } => {
+                let order = self.order[start as usize..end as usize].chunks(LANES);
+                let exact = self.leaf(start, end, columns);
+                if best[N - 1].1 == f64::INFINITY {
+                    // The first leaf, before there is a distance to beat: every point exactly.
+                    for (block, order) in order.enumerate() {
+                        let distances = exact.distances(block, probe.query);
+                        for (&i, &d) in order.iter().zip(&distances) {
+                            keep_nearest(best, i as usize, d);
                         }
-                        best[at] = (i, d);
+                    }
+                    return;
+                }
+                let rounded = self.leaf32(start, end, columns);
+                for (block, order) in order.enumerate() {
+                    let distances = rounded.distances(block, probe.query32);
+                    // Most blocks hold no point as near as the N-th best: one test for all.
+                    let limit = best[N - 1].1 + probe.margin;
+                    if distances.iter().all(|&d| f64::from(d) > limit) {
+                        continue;
+                    }
+                    for (j, (&i, &d)) in order.iter().zip(&distances).enumerate() {
+                        if f64::from(d) <= best[N - 1].1 + probe.margin {
+                            let d = exact.distance(block * LANES + j, probe.query);
+                            keep_nearest(best, i as usize, d);
+                        }
                     }
                 }
             }
@@ -278,18 +344,18 @@ impl KdTree {
                 right,
             } => {
                 let axis = axis as usize;
-                let diff = query[axis] - value;
+                let diff = probe.query[axis] - value;
                 let (near, far) = if diff < 0.0 {
                     (left, right)
                 } else {
                     (right, left)
                 };
-                self.search(near, query, best, bound, offset);
+                self.search(near, probe, best, bound, offset);
                 let old = offset[axis];
                 let far_bound = bound - old * old + diff * diff;
                 if far_bound <= best[N - 1].1 {
                     offset[axis] = diff;
-                    self.search(far, query, best, far_bound, offset);
+                    self.search(far, probe, best, far_bound, offset);
                     offset[axis] = old;
                 }
             }
@@ -297,23 +363,122 @@ impl KdTree {
     }
 }
 
-impl KdTree {
-    /// Squared distances from `query` to the points of the leaf covering `start..end`, in order
-    /// (the values [`squared_distance`] gives, bit for bit).
-    #[inline]
-    fn leaf_distances(&self, start: usize, end: usize, query: &[f64]) -> [f64; LEAF_SIZE] {
-        let m = end - start;
-        let columns = &self.leaf_columns[start * self.dim..end * self.dim];
-        let mut distances = [0.0; LEAF_SIZE];
-        for (column, &q) in columns.chunks_exact(m).zip(query) {
-            for (d, &v) in distances[..m].iter_mut().zip(column) {
-                let t = v - q;
-                *d += t * t;
-            }
+/// Puts point `i` at squared distance `d` into `best` (the N nearest so far, sorted by distance
+/// and then index) if it belongs there.
+#[inline]
+fn keep_nearest<const N: usize>(best: &mut [(usize, f64); N], i: usize, d: f64) {
+    let last = &best[N - 1];
+    if d < last.1 || (d == last.1 && i < last.0) {
+        let mut at = N - 1;
+        while at > 0 && (d < best[at - 1].1 || (d == best[at - 1].1 && i < best[at - 1].0)) {
+            best[at] = best[at - 1];
+            at -= 1;
         }
-        distances
+        best[at] = (i, d);
     }
 }
+
+/// A query as a search uses it: its coordinates, their `f32` roundings, and a margin that
+/// bounds how far a point's distance in `f32` can be from its exact one.
+struct Probe<'a> {
+    query: &'a [f64],
+    query32: &'a [f32],
+    margin: f64,
+}
+
+impl<'a> Probe<'a> {
+    /// Rounds `query` into `query32`; `None` when `f32` could overflow on it.
+    ///
+    /// The margin: with u = 2^-24, rounding a coordinate difference v - q through `f32` is off
+    /// by at most about 2u (|v| + |q|), its square by 4u (|v| + |q|)^2, and the sum of `dim`
+    /// squares adds at most dim * u of relative error. 32u times the sum over the axes of
+    /// (largest |v| + |q|)^2 is more than all of that together, and far less than the gaps
+    /// between neighbours' distances: a point whose rounded distance exceeds the best exact
+    /// one by more than the margin cannot be nearer, and every other point's distance is then
+    /// computed exactly, so the answer is the exact one.
+    fn new(query: &'a [f64], query32: &'a mut [f32], largest: &[f64]) -> Option<Probe<'a>> {
+        let mut spread = 0.0;
+        for ((q32, &q), &v) in query32.iter_mut().zip(query).zip(largest) {
+            *q32 = q as f32;
+            spread += (v + q.abs()) * (v + q.abs());
+        }
+        // Every rounded square and sum stays far below f32's largest value, 3.4e38.
+        (spread < 1e30).then_some(Probe {
+            query,
+            query32,
+            // (The second term covers results too small for f32's normal numbers.)
+            margin: 32.0 * f64::from(f32::EPSILON / 2.0) * spread + f64::from(f32::MIN_POSITIVE),
+        })
+    }
+}
+
+impl KdTree {
+    /// The exact columns of the leaf covering `start..end` whose columns begin at `columns`.
+    #[inline]
+    fn leaf(&self, start: u32, end: u32, columns: u32) -> LeafColumns<'_, f64> {
+        LeafColumns::of(&self.leaf_columns, start, end, columns, self.dim)
+    }
+
+    /// The rounded columns of the same leaf.
+    #[inline]
+    fn leaf32(&self, start: u32, end: u32, columns: u32) -> LeafColumns<'_, f32> {
+        LeafColumns::of(&self.leaf_columns32, start, end, columns, self.dim)
+    }
+}
+
+/// One leaf's coordinates, axis by axis, each axis `stride` values long.
+struct LeafColumns<'a, T> {
+    stride: usize,
+    columns: &'a [T],
+}
+
+impl<'a, T> LeafColumns<'a, T>
+where
+    T: Copy + Default + std::ops::Sub<Output = T> + std::ops::Mul<Output = T> + std::ops::AddAssign,
+{
+    #[inline]
+    fn of(all: &'a [T], start: u32, end: u32, columns: u32, dim: usize) -> LeafColumns<'a, T> {
+        let stride = ((end - start) as usize).next_multiple_of(LANES);
+        let columns = columns as usize;
+        LeafColumns {
+            stride,
+            columns: &all[columns..columns + stride * dim],
+        }
+    }
+
+    /// Squared distances from `query` to the leaf's points `block * LANES..`, each summed
+    /// over the axes in order (in `f64`, the values [`squared_distance`] gives, bit for bit;
+    /// infinite past the leaf's last point).
+    #[inline(always)]
+    fn distances(&self, block: usize, query: &[T]) -> [T; LANES] {
+        let mut sums = [T::default(); LANES];
+        for (column, &q) in self.columns.chunks_exact(self.stride).zip(query) {
+            let lanes: &[T; LANES] = column[block * LANES..(block + 1) * LANES]
+                .try_into()
+                .expect("columns are padded to whole blocks");
+            for (sum, &v) in sums.iter_mut().zip(lanes) {
+                let t = v - q;
+                *sum += t * t;
+            }
+        }
+        sums
+    }
+
+    /// The squared distance from `query` to the leaf's point `j`, summed as
+    /// [`LeafColumns::distances`] sums it.
+    #[inline]
+    fn distance(&self, j: usize, query: &[T]) -> T {
+        let mut sum = T::default();
+        for (column, &q) in self.columns.chunks_exact(self.stride).zip(query) {
+            let t = column[j] - q;
+            sum += t * t;
+        }
+        sum
+    }
+}
+
+/// Points whose distances are computed together, in registers.
+const LANES: usize = 8;
 
 /// Dimensions handled without allocating per query.
 const MAX_DIM: usize = 16;
@@ -359,6 +524,44 @@ mod tests {
             .collect();
         assert_eq!(each, one_by_one);
         assert!(tree.nearest_each(&[]).is_empty());
+    }
+
+    /// The rounded distances rank points only within their margin: ties, near-ties, points
+    /// far smaller or larger than f32 keeps apart, and queries f32 cannot hold all get the
+    /// exact answer.
+    #[test]
+    fn searches_are_exact_at_every_scale_and_on_ties() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let dim = 4;
+        let brute = |points: &[f64], q: &[f64]| {
+            (0..points.len() / dim)
+                .map(|i| (i, squared_distance(&points[i * dim..(i + 1) * dim], q)))
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .unwrap()
+        };
+        // A lattice: many queries are exactly as far from two or more points.
+        let lattice: Vec<f64> = (0..625 * dim)
+            .map(|k| ((k / dim) / 5usize.pow((k % dim) as u32) % 5) as f64 * 0.25)
+            .collect();
+        for scale in [1.0, 1e-30, 1e-3, 1e12, 1e20] {
+            let points: Vec<f64> = lattice.iter().map(|v| v * scale).collect();
+            let tree = KdTree::new(points.clone(), dim);
+            for _ in 0..400 {
+                // Half the queries on the lattice's half-steps (ties), half a hair off them.
+                let q: Vec<f64> = (0..dim)
+                    .map(|_| {
+                        let v = rng.random_range(0..9) as f64 * 0.125;
+                        let nudge = if rng.random() {
+                            0.0
+                        } else {
+                            1e-9 * rng.random::<f64>()
+                        };
+                        (v + nudge) * scale
+                    })
+                    .collect();
+                assert_eq!(tree.nearest(&q), brute(&points, &q), "scale {scale}, {q:?}");
+            }
+        }
     }
 
     #[test]
