@@ -72,13 +72,19 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
                 "max_chunks must be 1 to {MAX_CHUNKS_PER_CALL}"
             )));
         }
-        // Long poll: with nothing to hand out, wait until the next generation starts or the
-        // run ends (or a second), so workers never sleep through a boundary.
+        // Long poll: with nothing to hand out, wait until there is something (the next
+        // generation starts, a lease expires) or the run ends, for at most LONG_POLL, so
+        // workers never sleep through a boundary. Every change wakes the wait, also those that
+        // bring this worker nothing (another worker's results): then it waits again.
         let mut changes = self.coordinator.changes();
+        let deadline = tokio::time::Instant::now() + LONG_POLL;
         let mut attempt = self.coordinator.lease(r.worker_id, r.max_chunks as usize);
-        if attempt.0.is_empty() && !attempt.1 {
-            let _ = tokio::time::timeout(LONG_POLL, changes.changed()).await;
-            attempt = self.coordinator.lease(r.worker_id, r.max_chunks as usize);
+        while attempt.0.is_empty() && !attempt.1 {
+            match tokio::time::timeout_at(deadline, changes.changed()).await {
+                Ok(Ok(())) => attempt = self.coordinator.lease(r.worker_id, r.max_chunks as usize),
+                // The poll's time is up, or the master is shutting down.
+                Ok(Err(_)) | Err(_) => break,
+            }
         }
         let (leases, finished) = attempt;
         let chunks: Vec<pb::Chunk> = leases
@@ -209,5 +215,76 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
         Ok(Response::new(pb::LeaveReply {
             released_chunks: released,
         }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gaitmap_proto::PROTOCOL_VERSION;
+    use pb::evaluation_server::Evaluation;
+    use std::time::Duration;
+
+    /// A worker with nothing to do keeps waiting when a change brings it nothing (another
+    /// worker completing a generation, which wakes every waiting lease) and gets the next
+    /// generation's chunks as soon as they exist, instead of an empty answer.
+    #[tokio::test]
+    async fn an_empty_lease_waits_through_changes_that_bring_it_nothing() {
+        let coordinator = Arc::new(Coordinator::new(
+            2,
+            1,
+            10,
+            Duration::from_secs(30),
+            "this build".into(),
+        ));
+        let service = Arc::new(EvaluationService {
+            coordinator: coordinator.clone(),
+            task: Task::Rastrigin,
+            duration: 5.0,
+            centroids: Arc::new(Centroids::new(vec![0.5], 1)),
+        });
+        let join = |name| coordinator.join(name, 1, PROTOCOL_VERSION, "this build");
+        let (idle, busy) = (join("idle").unwrap(), join("busy").unwrap());
+        coordinator.dispatch(0, vec![0.5; 10 * 2]);
+        let (held, _) = coordinator.lease(busy, 1);
+        assert_eq!(
+            held.len(),
+            1,
+            "the busy worker holds generation 0's only chunk"
+        );
+
+        let waiting = tokio::spawn({
+            let service = service.clone();
+            async move {
+                let request = pb::LeaseRequest {
+                    worker_id: idle,
+                    max_chunks: 4,
+                };
+                service.lease(Request::new(request)).await
+            }
+        });
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let results = Results {
+            performance: vec![1.0; 10],
+            descriptors: vec![0.5; 10],
+            niches: Vec::new(),
+        };
+        let outcome = coordinator.submit(busy, [(held[0].chunk, results)]);
+        assert_eq!(
+            outcome,
+            [Submission::Accepted {
+                generation_complete: true
+            }]
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        coordinator.dispatch(1, vec![0.25; 10 * 2]);
+
+        let reply = waiting.await.unwrap().unwrap().into_inner();
+        let generations: Vec<u64> = reply.chunks.iter().map(|c| c.generation).collect();
+        assert_eq!(
+            generations,
+            [1],
+            "the waiting lease got generation 1's chunk"
+        );
     }
 }
