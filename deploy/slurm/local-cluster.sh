@@ -52,8 +52,11 @@ SlurmdLogFile=/var/log/slurm/slurmd.log
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=4 State=UNKNOWN
 PartitionName=local Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 CONF
-pgrep -x slurmctld >/dev/null || /usr/sbin/slurmctld
-pgrep -x slurmd >/dev/null || /usr/sbin/slurmd -N localhost
+# Both start from a clean state (-c): a throwaway cluster has nothing to recover, and jobs
+# recovered from a controller that was killed mid-run (a CI machine reused) would hold the node
+# in state "mix" until slurmd's next registration notices they are gone.
+pgrep -x slurmctld >/dev/null || /usr/sbin/slurmctld -c
+pgrep -x slurmd >/dev/null || /usr/sbin/slurmd -c -N localhost
 
 for _ in $(seq 1 60); do
   if sinfo -h -o %T 2>/dev/null | grep -q idle; then
