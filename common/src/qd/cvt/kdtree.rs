@@ -8,10 +8,11 @@ pub struct KdTree {
     points: Vec<f64>,
     /// Point indices, permuted so every node covers a contiguous range.
     order: Vec<u32>,
-    /// The points in `order`, one leaf after another, each leaf stored axis by axis (all its
-    /// first coordinates, then all its second ones...), each axis padded with infinities to a
-    /// whole number of [`LANES`]: a leaf's distances are then computed [`LANES`] points at a
-    /// time in registers, each summed over the axes in order as [`squared_distance`] does.
+    /// The points in `order`, one leaf after another, each leaf in blocks of [`LANES`] points
+    /// (the last one padded with infinities), each block stored axis by axis (its points' first
+    /// coordinates, then their second ones...): a block's distances are then computed together
+    /// in registers from a few consecutive cache lines, each summed over the axes in order as
+    /// [`squared_distance`] does.
     leaf_columns: Vec<f64>,
     /// The same columns rounded to `f32`: half the bytes, so a search's leaves stay in the
     /// cache, and twice the points per register. A search ranks points by these within a
@@ -80,8 +81,9 @@ impl KdTree {
                 let leaf = &mut leaf_columns[*columns as usize..];
                 for (j, &i) in tree.order[start..end].iter().enumerate() {
                     let point = &tree.points[i as usize * dim..(i as usize + 1) * dim];
+                    let block = &mut leaf[(j / LANES) * dim * LANES..];
                     for (axis, &v) in point.iter().enumerate() {
-                        leaf[axis * stride + j] = v;
+                        block[axis * LANES + j % LANES] = v;
                     }
                 }
             }
@@ -216,12 +218,16 @@ impl KdTree {
     /// distance `radius2` of `query` (in no particular order).
     pub fn for_each_within(&self, query: &[f64], radius2: f64, visit: &mut impl FnMut(usize, f64)) {
         debug_assert_eq!(query.len(), self.dim);
-        if !self.nodes.is_empty() {
-            self.visit_within(0, query, radius2, visit);
+        if self.nodes.is_empty() {
+        } else if self.dim == DESCRIPTOR_DIM {
+            self.visit_within::<DESCRIPTOR_DIM>(0, query, radius2, visit);
+        } else {
+            self.visit_within::<0>(0, query, radius2, visit);
         }
     }
 
-    fn visit_within(
+    /// `D` is the dimension, or 0 for "read it from the tree" (see [`LeafColumns::distances`]).
+    fn visit_within<const D: usize>(
         &self,
         node: u32,
         query: &[f64],
@@ -239,7 +245,7 @@ impl KdTree {
                     .chunks(LANES)
                     .enumerate()
                 {
-                    let distances = leaf.distances(block, query);
+                    let distances = leaf.distances::<D>(block, query);
                     for (&i, &d) in order.iter().zip(&distances) {
                         if d <= radius2 {
                             visit(i as usize, d);
@@ -255,10 +261,10 @@ impl KdTree {
             } => {
                 let diff = query[axis as usize] - value;
                 if diff < 0.0 || diff * diff <= radius2 {
-                    self.visit_within(left, query, radius2, visit);
+                    self.visit_within::<D>(left, query, radius2, visit);
                 }
                 if diff >= 0.0 || diff * diff <= radius2 {
-                    self.visit_within(right, query, radius2, visit);
+                    self.visit_within::<D>(right, query, radius2, visit);
                 }
             }
         }
@@ -281,7 +287,10 @@ impl KdTree {
             (&mut offset_vec[..], &mut query32_vec[..])
         };
         match Probe::new(query, query32, &self.largest) {
-            Some(probe) => self.search(0, &probe, best, 0.0, offset),
+            Some(probe) if self.dim == DESCRIPTOR_DIM => {
+                self.search::<N, DESCRIPTOR_DIM>(0, &probe, best, 0.0, offset)
+            }
+            Some(probe) => self.search::<N, 0>(0, &probe, best, 0.0, offset),
             None => self.scan(query, best),
         }
     }
@@ -294,8 +303,9 @@ impl KdTree {
         }
     }
 
-    /// Keeps the N nearest points seen so far, sorted, in `best`.
-    fn search<const N: usize>(
+    /// Keeps the N nearest points seen so far, sorted, in `best`. `D` is the dimension, or 0
+    /// for "read it from the tree".
+    fn search<const N: usize, const D: usize>(
         &self,
         node: u32,
         probe: &Probe<'_>,
@@ -314,7 +324,7 @@ impl KdTree {
                 if best[N - 1].1 == f64::INFINITY {
                     // The first leaf, before there is a distance to beat: every point exactly.
                     for (block, order) in order.enumerate() {
-                        let distances = exact.distances(block, probe.query);
+                        let distances = exact.distances::<D>(block, probe.query);
                         for (&i, &d) in order.iter().zip(&distances) {
                             keep_nearest(best, i as usize, d);
                         }
@@ -323,15 +333,17 @@ impl KdTree {
                 }
                 let rounded = self.leaf32(start, end, columns);
                 for (block, order) in order.enumerate() {
-                    let distances = rounded.distances(block, probe.query32);
-                    // Most blocks hold no point as near as the N-th best: one test for all.
-                    let limit = best[N - 1].1 + probe.margin;
-                    if distances.iter().all(|&d| f64::from(d) > limit) {
+                    let distances = rounded.distances::<D>(block, probe.query32);
+                    // Most blocks hold no point as near as the N-th best: one test for all,
+                    // in f32 against the limit rounded up (a point it lets through that the
+                    // f64 limit would not is only computed exactly for nothing).
+                    let limit = round_up_to_f32(best[N - 1].1 + probe.margin);
+                    if distances.iter().all(|&d| d > limit) {
                         continue;
                     }
                     for (j, (&i, &d)) in order.iter().zip(&distances).enumerate() {
-                        if f64::from(d) <= best[N - 1].1 + probe.margin {
-                            let d = exact.distance(block * LANES + j, probe.query);
+                        if d <= limit {
+                            let d = exact.distance::<D>(block * LANES + j, probe.query);
                             keep_nearest(best, i as usize, d);
                         }
                     }
@@ -350,12 +362,12 @@ impl KdTree {
                 } else {
                     (right, left)
                 };
-                self.search(near, probe, best, bound, offset);
+                self.search::<N, D>(near, probe, best, bound, offset);
                 let old = offset[axis];
                 let far_bound = bound - old * old + diff * diff;
                 if far_bound <= best[N - 1].1 {
                     offset[axis] = diff;
-                    self.search(far, probe, best, far_bound, offset);
+                    self.search::<N, D>(far, probe, best, far_bound, offset);
                     offset[axis] = old;
                 }
             }
@@ -426,9 +438,9 @@ impl KdTree {
     }
 }
 
-/// One leaf's coordinates, axis by axis, each axis `stride` values long.
+/// One leaf's coordinates, in blocks of [`LANES`] points stored axis by axis.
 struct LeafColumns<'a, T> {
-    stride: usize,
+    dim: usize,
     columns: &'a [T],
 }
 
@@ -438,24 +450,32 @@ where
 {
     #[inline]
     fn of(all: &'a [T], start: u32, end: u32, columns: u32, dim: usize) -> LeafColumns<'a, T> {
-        let stride = ((end - start) as usize).next_multiple_of(LANES);
+        let len = ((end - start) as usize).next_multiple_of(LANES) * dim;
         let columns = columns as usize;
         LeafColumns {
-            stride,
-            columns: &all[columns..columns + stride * dim],
+            dim,
+            columns: &all[columns..columns + len],
         }
+    }
+
+    /// Block `block`'s coordinates, one array of [`LANES`] values per axis. `D` is the
+    /// dimension when it is known at compile time, so that loops over the axes unroll and
+    /// their sums stay in registers, or 0 to read it from the leaf.
+    #[inline(always)]
+    fn block<const D: usize>(&self, block: usize) -> &'a [[T; LANES]] {
+        let dim = if D == 0 { self.dim } else { D };
+        self.columns[block * dim * LANES..(block + 1) * dim * LANES]
+            .as_chunks()
+            .0
     }
 
     /// Squared distances from `query` to the leaf's points `block * LANES..`, each summed
     /// over the axes in order (in `f64`, the values [`squared_distance`] gives, bit for bit;
     /// infinite past the leaf's last point).
     #[inline(always)]
-    fn distances(&self, block: usize, query: &[T]) -> [T; LANES] {
+    fn distances<const D: usize>(&self, block: usize, query: &[T]) -> [T; LANES] {
         let mut sums = [T::default(); LANES];
-        for (column, &q) in self.columns.chunks_exact(self.stride).zip(query) {
-            let lanes: &[T; LANES] = column[block * LANES..(block + 1) * LANES]
-                .try_into()
-                .expect("columns are padded to whole blocks");
+        for (lanes, &q) in self.block::<D>(block).iter().zip(query) {
             for (sum, &v) in sums.iter_mut().zip(lanes) {
                 let t = v - q;
                 *sum += t * t;
@@ -467,10 +487,10 @@ where
     /// The squared distance from `query` to the leaf's point `j`, summed as
     /// [`LeafColumns::distances`] sums it.
     #[inline]
-    fn distance(&self, j: usize, query: &[T]) -> T {
+    fn distance<const D: usize>(&self, j: usize, query: &[T]) -> T {
         let mut sum = T::default();
-        for (column, &q) in self.columns.chunks_exact(self.stride).zip(query) {
-            let t = column[j] - q;
+        for (lanes, &q) in self.block::<D>(j / LANES).iter().zip(query) {
+            let t = lanes[j % LANES] - q;
             sum += t * t;
         }
         sum
@@ -479,6 +499,20 @@ where
 
 /// Points whose distances are computed together, in registers.
 const LANES: usize = 8;
+
+/// The dimension the searches are compiled for separately, with their loops over the axes
+/// unrolled: the duty-factor descriptor's (one value per leg).
+const DESCRIPTOR_DIM: usize = 6;
+
+/// The smallest `f32` at or above `x`: `d > round_up_to_f32(x)` implies `f64::from(d) > x`.
+fn round_up_to_f32(x: f64) -> f32 {
+    let rounded = x as f32;
+    if f64::from(rounded) < x {
+        rounded.next_up()
+    } else {
+        rounded
+    }
+}
 
 /// Dimensions handled without allocating per query.
 const MAX_DIM: usize = 16;
@@ -532,34 +566,36 @@ mod tests {
     #[test]
     fn searches_are_exact_at_every_scale_and_on_ties() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
-        let dim = 4;
-        let brute = |points: &[f64], q: &[f64]| {
-            (0..points.len() / dim)
-                .map(|i| (i, squared_distance(&points[i * dim..(i + 1) * dim], q)))
-                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-                .unwrap()
-        };
-        // A lattice: many queries are exactly as far from two or more points.
-        let lattice: Vec<f64> = (0..625 * dim)
-            .map(|k| ((k / dim) / 5usize.pow((k % dim) as u32) % 5) as f64 * 0.25)
-            .collect();
-        for scale in [1.0, 1e-30, 1e-3, 1e12, 1e20] {
-            let points: Vec<f64> = lattice.iter().map(|v| v * scale).collect();
-            let tree = KdTree::new(points.clone(), dim);
-            for _ in 0..400 {
-                // Half the queries on the lattice's half-steps (ties), half a hair off them.
-                let q: Vec<f64> = (0..dim)
-                    .map(|_| {
-                        let v = rng.random_range(0..9) as f64 * 0.125;
-                        let nudge = if rng.random() {
-                            0.0
-                        } else {
-                            1e-9 * rng.random::<f64>()
-                        };
-                        (v + nudge) * scale
-                    })
-                    .collect();
-                assert_eq!(tree.nearest(&q), brute(&points, &q), "scale {scale}, {q:?}");
+        // 4-D goes through the searches for any dimension, 6-D through those compiled for it.
+        for (dim, side) in [(4, 5usize), (6, 4)] {
+            let brute = |points: &[f64], q: &[f64]| {
+                (0..points.len() / dim)
+                    .map(|i| (i, squared_distance(&points[i * dim..(i + 1) * dim], q)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                    .unwrap()
+            };
+            // A lattice: many queries are exactly as far from two or more points.
+            let lattice: Vec<f64> = (0..side.pow(dim as u32) * dim)
+                .map(|k| ((k / dim) / side.pow((k % dim) as u32) % side) as f64 * 0.25)
+                .collect();
+            for scale in [1.0, 1e-30, 1e-3, 1e12, 1e20] {
+                let points: Vec<f64> = lattice.iter().map(|v| v * scale).collect();
+                let tree = KdTree::new(points.clone(), dim);
+                for _ in 0..400 {
+                    // Half the queries on the lattice's half-steps (ties), half a hair off them.
+                    let q: Vec<f64> = (0..dim)
+                        .map(|_| {
+                            let v = rng.random_range(0..2 * side - 1) as f64 * 0.125;
+                            let nudge = if rng.random() {
+                                0.0
+                            } else {
+                                1e-9 * rng.random::<f64>()
+                            };
+                            (v + nudge) * scale
+                        })
+                        .collect();
+                    assert_eq!(tree.nearest(&q), brute(&points, &q), "scale {scale}, {q:?}");
+                }
             }
         }
     }
@@ -596,6 +632,15 @@ mod tests {
             assert_eq!((i, d1), tree.nearest(&q));
             assert_eq!((d1, d2), (d[0], d[1]));
         }
+    }
+
+    #[test]
+    fn limits_round_up_to_the_nearest_f32_above() {
+        for x in [0.1, 1.0, 1e-40, 3.0e38, 123_456_789.123, f64::from(0.3f32)] {
+            let up = round_up_to_f32(x);
+            assert!(f64::from(up) >= x && f64::from(up.next_down()) < x, "{x}: {up}");
+        }
+        assert_eq!(round_up_to_f32(1e39), f32::INFINITY);
     }
 
     #[test]
