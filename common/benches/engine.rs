@@ -42,7 +42,9 @@ fn main() {
         let results = task.evaluate(&genomes);
         evaluating += t.elapsed();
         let t = Instant::now();
-        engine.insert(&genomes, &results);
+        let inserted = engine.insert(&genomes, &results);
+        // A run logs each generation's statistics: they count as inserting.
+        std::hint::black_box(engine.report(inserted));
         inserting += t.elapsed();
     }
     let after = resident_bytes();

@@ -118,6 +118,19 @@ pub trait Evaluator: Sync {
     fn evaluate(&self, genomes: &[f64]) -> Results;
 }
 
+/// What inserting one generation did. [`MapElites::report`] adds the archive's statistics,
+/// kept apart so that a master can breed and send out the next generation before it spends
+/// time on them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inserted {
+    /// The generation, from 1.
+    pub generation: u64,
+    /// Evaluations so far, this generation's included.
+    pub evaluations: u64,
+    /// Whether this generation made an archive dump due.
+    pub dump_due: bool,
+}
+
 /// What one generation did, with the reference log line.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GenerationReport {
@@ -249,7 +262,7 @@ impl MapElites {
     }
 
     /// Inserts a generation's results in genome order and counts its evaluations.
-    pub fn insert(&mut self, genomes: &[f64], results: &Results) -> GenerationReport {
+    pub fn insert(&mut self, genomes: &[f64], results: &Results) -> Inserted {
         let g = self.archive.genome_len();
         let dim = self.archive.centroids().dim;
         let found;
@@ -280,11 +293,21 @@ impl MapElites {
         if dump_due {
             self.since_dump = 0;
         }
-        GenerationReport {
+        Inserted {
             generation: self.generation,
             evaluations: self.evaluations,
-            stats: self.archive.stats(),
             dump_due,
+        }
+    }
+
+    /// The report of the generation `inserted` describes, with the archive's statistics as
+    /// they are now: call it before the next insertion (breeding leaves the archive as it is).
+    pub fn report(&self, inserted: Inserted) -> GenerationReport {
+        GenerationReport {
+            generation: inserted.generation,
+            evaluations: inserted.evaluations,
+            stats: self.archive.stats(),
+            dump_due: inserted.dump_due,
         }
     }
 
@@ -297,8 +320,8 @@ impl MapElites {
         while !self.is_done() {
             let genomes = self.breed();
             let results = evaluator.evaluate(&genomes);
-            let r = self.insert(&genomes, &results);
-            report(self, &r);
+            let inserted = self.insert(&genomes, &results);
+            report(self, &self.report(inserted));
         }
     }
 

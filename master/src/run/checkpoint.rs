@@ -58,7 +58,7 @@ impl Checkpoint {
         out.finish()
     }
 
-    fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
+    pub(super) fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
         let mut r = codec::open(bytes, MAGIC)?;
         if r.version != VERSION && r.version != VERSION_ONE_IN_FLIGHT {
             return Err(CheckpointError::Version(r.version));

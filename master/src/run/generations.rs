@@ -14,7 +14,7 @@ use crate::net::auth::Access;
 use crate::net::evaluation::EvaluationService;
 use crate::net::{http, server};
 use anyhow::Result;
-use gaitmap_common::qd::engine::MapElites;
+use gaitmap_common::qd::engine::{Inserted, MapElites};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -206,10 +206,17 @@ impl Loop<'_> {
         let total_generations = self.config.engine.total_generations();
         let stopping = || self.stop.load(Ordering::SeqCst);
         let mut last_checkpoint = Instant::now();
+        let mut inserted = None;
         loop {
             // Keep `depth` generations in flight: breeding generation g + depth happens right
-            // after g is inserted, so the order of breeding is fixed.
+            // after g is inserted, so the order of breeding is fixed. The workers get it
+            // before g's statistics, log line and any dump or checkpoint are made (breeding
+            // leaves the archive as g left it): with one generation in flight they would
+            // otherwise wait for all of that.
             self.breed(depth, total_generations);
+            if let Some(inserted) = inserted.take() {
+                self.record(inserted, &mut last_checkpoint)?;
+            }
             if self.coordinator.in_flight() == 0 {
                 return Ok(None);
             }
@@ -219,21 +226,28 @@ impl Loop<'_> {
             let Some((genomes, results)) = self.coordinator.next_complete(&stopping) else {
                 return self.save(&self.map.read()).map(Some);
             };
-            let report = self.map.write().insert(&genomes, &results);
-            self.run_dir.log(&report.log_line())?;
-            let view = self.map.read();
-            if report.dump_due {
-                self.run_dir.dump(view.archive(), report.evaluations)?;
-            }
-            if last_checkpoint.elapsed() >= self.checkpoint_every {
-                self.save(&view)?;
-                last_checkpoint = Instant::now();
-            }
-            drop(view);
-            self.map
-                .record_generation(report.evaluations, &report.stats);
-            self.progress.generation(report.evaluations, &report.stats);
+            inserted = Some(self.map.write().insert(&genomes, &results));
         }
+    }
+
+    /// Logs an inserted generation, dumps the archive when due and checkpoints when one is
+    /// due (a checkpoint comes after the log line it counts).
+    fn record(&mut self, inserted: Inserted, last_checkpoint: &mut Instant) -> Result<()> {
+        let view = self.map.read();
+        let report = view.report(inserted);
+        self.run_dir.log(&report.log_line())?;
+        if report.dump_due {
+            self.run_dir.dump(view.archive(), report.evaluations)?;
+        }
+        if last_checkpoint.elapsed() >= self.checkpoint_every {
+            self.save(&view)?;
+            *last_checkpoint = Instant::now();
+        }
+        drop(view);
+        self.map
+            .record_generation(report.evaluations, &report.stats);
+        self.progress.generation(report.evaluations, &report.stats);
+        Ok(())
     }
 
     /// Breeds generations until `depth` are in flight or the budget has them all.
@@ -260,5 +274,55 @@ impl Loop<'_> {
         )?;
         self.map.record_checkpoint(&path);
         Ok(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::config::{Preset, Scheduling};
+    use super::*;
+
+    #[test]
+    fn the_next_generation_goes_out_before_the_last_one_is_logged_and_checkpointed() {
+        let dir = std::env::temp_dir().join(format!("gaitmap-order-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut config = RunConfig::preset(Preset::Quick);
+        config.task = Task::Rastrigin;
+        config.niches = 50;
+        config.cvt_samples = 5_000;
+        config.scheduling = Scheduling::Generational;
+        config.engine.batch_size = 20;
+        config.engine.budget = 60;
+        let workers = Workers {
+            local: 1,
+            listen: None,
+            http: None,
+            lease_time: Duration::from_secs(10),
+            checkpoint_every: Duration::ZERO,
+            access: Access {
+                token: None,
+                tls: None,
+            },
+        };
+        let outcome = super::super::run(
+            &config,
+            &dir.join("run"),
+            &dir.join("cvt"),
+            1,
+            workers,
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert!(matches!(outcome, Outcome::Finished(_)));
+        // Three generations, a checkpoint after each one's log line: the one after the second
+        // already holds the third, bred and sent out before the second was logged.
+        let bytes = std::fs::read(dir.join("run/checkpoint-00000002.bin")).unwrap();
+        let second = checkpoint::Checkpoint::from_bytes(&bytes).unwrap();
+        assert_eq!(second.log_lines, 2);
+        assert_eq!(second.in_flight.len(), 1);
+        assert_eq!(second.in_flight[0].len(), 20 * config.task.genome_len());
+        let log = std::fs::read_to_string(dir.join("run/log.dat")).unwrap();
+        assert_eq!(log.lines().count(), 3);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
