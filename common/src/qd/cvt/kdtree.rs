@@ -638,7 +638,10 @@ mod tests {
     fn limits_round_up_to_the_nearest_f32_above() {
         for x in [0.1, 1.0, 1e-40, 3.0e38, 123_456_789.123, f64::from(0.3f32)] {
             let up = round_up_to_f32(x);
-            assert!(f64::from(up) >= x && f64::from(up.next_down()) < x, "{x}: {up}");
+            assert!(
+                f64::from(up) >= x && f64::from(up.next_down()) < x,
+                "{x}: {up}"
+            );
         }
         assert_eq!(round_up_to_f32(1e39), f32::INFINITY);
     }
