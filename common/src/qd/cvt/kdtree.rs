@@ -219,7 +219,9 @@ impl KdTree {
     pub fn for_each_within(&self, query: &[f64], radius2: f64, visit: &mut impl FnMut(usize, f64)) {
         debug_assert_eq!(query.len(), self.dim);
         if self.nodes.is_empty() {
-        } else if self.dim == DESCRIPTOR_DIM {
+            return;
+        }
+        if self.dim == DESCRIPTOR_DIM {
             self.visit_within::<DESCRIPTOR_DIM>(0, query, radius2, visit);
         } else {
             self.visit_within::<0>(0, query, radius2, visit);
@@ -462,11 +464,11 @@ where
     /// dimension when it is known at compile time, so that loops over the axes unroll and
     /// their sums stay in registers, or 0 to read it from the leaf.
     #[inline(always)]
-    fn block<const D: usize>(&self, block: usize) -> &'a [[T; LANES]] {
+    fn block<const D: usize>(&self, block: usize) -> impl Iterator<Item = &'a [T; LANES]> {
         let dim = if D == 0 { self.dim } else { D };
         self.columns[block * dim * LANES..(block + 1) * dim * LANES]
-            .as_chunks()
-            .0
+            .chunks_exact(LANES)
+            .map(|axis| axis.try_into().expect("chunks of LANES values"))
     }
 
     /// Squared distances from `query` to the leaf's points `block * LANES..`, each summed
@@ -475,7 +477,7 @@ where
     #[inline(always)]
     fn distances<const D: usize>(&self, block: usize, query: &[T]) -> [T; LANES] {
         let mut sums = [T::default(); LANES];
-        for (lanes, &q) in self.block::<D>(block).iter().zip(query) {
+        for (lanes, &q) in self.block::<D>(block).zip(query) {
             for (sum, &v) in sums.iter_mut().zip(lanes) {
                 let t = v - q;
                 *sum += t * t;
@@ -489,7 +491,7 @@ where
     #[inline]
     fn distance<const D: usize>(&self, j: usize, query: &[T]) -> T {
         let mut sum = T::default();
-        for (lanes, &q) in self.block::<D>(j / LANES).iter().zip(query) {
+        for (lanes, &q) in self.block::<D>(j / LANES).zip(query) {
             let t = lanes[j % LANES] - q;
             sum += t * t;
         }
