@@ -2,6 +2,7 @@
 //! against a map (simulated, or with a person measuring the real robot), and prints and
 //! evaluates single gaits in simulation, intact or damaged.
 
+mod batch;
 mod eval;
 mod gait;
 mod manual;
@@ -35,6 +36,11 @@ enum Command {
         after_help = "Examples:\n  gaitmap-adapt eval tripod\n  gaitmap-adapt eval tripod --failed-legs 1,4\n  gaitmap-adapt eval tripod --scenario S1\n  gaitmap-adapt eval --genome-file elite.json --trace run.csv\n\nWithout failed legs the map-building evaluation runs (it stops at any self-collision or\nbody-ground contact); with failed legs or a scenario the damaged-robot evaluation runs."
     )]
     Eval(eval::EvalArgs),
+    /// Evaluate a file of genomes on all cores: one JSON line per genome, in the file's order.
+    #[command(
+        after_help = "Examples:\n  gaitmap-adapt batch offspring.csv > outcomes.jsonl\n  gaitmap-adapt batch elites.csv --failed-legs 1,4 --out damaged.jsonl\n\nEach line says how the evaluation ended (outcome: completed, collided, infeasible or\nnon-finite), after which physics step and between which parts, and its speed and duty factors."
+    )]
+    Batch(batch::BatchArgs),
     /// Adapt to damage with M-BOA: find a gait in the map that works with failed legs.
     #[command(
         after_help = "Examples:\n  gaitmap-adapt run --map runs/quick-seed1/archive_25000.dat --failed-legs 1\n  gaitmap-adapt run --map archive.dat --scenario S3\n  gaitmap-adapt run --master http://host:50051 --failed-legs 1,4 --json\n  gaitmap-adapt run --map archive.dat --failed-legs 2 --evaluator manual\n  gaitmap-adapt run --resume session-1765700000.jsonl --map archive.dat\n\nWith --evaluator manual every trial shows the gait to run and asks for the distance walked;\nevery trial goes to a JSON-lines log as it completes, and --resume continues a session."
@@ -47,6 +53,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Gait(args) => gait::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Batch(args) => batch::run(args),
         Command::Run(args) => session::run(args),
     };
     // An infeasible gait is not malformed input: it has its own exit status.

@@ -247,17 +247,14 @@ impl MapElites {
             genomes.iter_mut().for_each(|v| *v = self.rng.random());
             return genomes;
         }
-        let filled = self.archive.filled();
-        for child in genomes.chunks_mut(g) {
-            let a = filled[self.rng.random_range(0..filled.len())] as usize;
-            let b = filled[self.rng.random_range(0..filled.len())] as usize;
-            self.config.variation.apply(
-                self.archive.genome(a),
-                self.archive.genome(b),
-                child,
-                &mut self.rng,
-            );
-        }
+        let (archive, filled) = (&self.archive, self.archive.filled());
+        self.config.variation.breed_into(
+            &mut genomes,
+            g,
+            filled.len(),
+            |i| archive.genome(filled[i] as usize),
+            &mut self.rng,
+        );
         genomes
     }
 

@@ -1,7 +1,8 @@
 //! Variation operators that turn parents into a child genome in [0, 1]^n: bounded SBX (the
 //! paper's operator), Iso+LineDD, and polynomial mutation. Chosen by configuration.
 
-use rand::Rng;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// A variation operator and its parameters.
@@ -42,6 +43,40 @@ impl Variation {
     };
     /// Polynomial mutation with eta_m = 5.
     pub const POLYNOMIAL: Variation = Variation::Polynomial { eta_m: 5.0 };
+
+    /// Fills `children` (flat, `genes` each) with children of two parents drawn uniformly
+    /// from `count` candidates, `parent(i)` being candidate `i`: the engine's breeding, and a
+    /// map's offspring for tools that study them.
+    pub fn breed_into<'a>(
+        &self,
+        children: &mut [f64],
+        genes: usize,
+        count: usize,
+        parent: impl Fn(usize) -> &'a [f64],
+        rng: &mut impl Rng,
+    ) {
+        for child in children.chunks_mut(genes) {
+            let a = rng.random_range(0..count);
+            let b = rng.random_range(0..count);
+            self.apply(parent(a), parent(b), child, rng);
+        }
+    }
+
+    /// `count` children (flat) of `parents`, all of one length, bred as the engine breeds
+    /// them from a generator seeded with `seed`: what a map's next generation looks like.
+    pub fn offspring(&self, parents: &[&[f64]], count: usize, seed: u64) -> Vec<f64> {
+        let genes = parents.first().map_or(0, |p| p.len());
+        let mut children = vec![0.0; count * genes];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        self.breed_into(
+            &mut children,
+            genes,
+            parents.len(),
+            |i| parents[i],
+            &mut rng,
+        );
+        children
+    }
 
     /// Writes the child of `x` and `y` into `child`.
     pub fn apply(&self, x: &[f64], y: &[f64], child: &mut [f64], rng: &mut impl Rng) {
@@ -177,8 +212,6 @@ pub fn standard_normal(rng: &mut impl Rng) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
 
     proptest! {
         #[test]
@@ -191,6 +224,23 @@ mod tests {
                 op.apply(&x, &y, &mut child, &mut rng);
                 prop_assert!(child.iter().all(|c| (0.0..=1.0).contains(c)), "{:?}: {:?}", op, child);
             }
+        }
+    }
+
+    #[test]
+    fn offspring_are_bred_from_parents_drawn_as_the_engine_draws_them() {
+        let parents: Vec<Vec<f64>> = (0..5)
+            .map(|p| (0..4).map(|g| (p * 4 + g) as f64 / 20.0).collect())
+            .collect();
+        let candidates: Vec<&[f64]> = parents.iter().map(Vec::as_slice).collect();
+        let children = Variation::default().offspring(&candidates, 30, 7);
+        assert_eq!(children.len(), 30 * 4);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for child in children.chunks(4) {
+            let (a, b) = (rng.random_range(0..5), rng.random_range(0..5));
+            let mut expected = [0.0; 4];
+            Variation::default().apply(&parents[a], &parents[b], &mut expected, &mut rng);
+            assert_eq!(child, expected);
         }
     }
 

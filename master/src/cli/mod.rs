@@ -57,6 +57,11 @@ pub enum Command {
         after_help = "Example:\n  gaitmap-master quality --centroids runs/20k-1/centroids_20000_6.dat runs/20k-*/archive_40001430.dat"
     )]
     Quality(tools::QualityArgs),
+    /// Children of a map's elites, bred with the paper's operator (SBX, eta 10), one genome a line.
+    #[command(
+        after_help = "Example:\n  gaitmap-master offspring runs/20k-2/archive_499510.dat --count 1000 --seed 1 --out offspring.csv\n\nEach child's two parents are drawn uniformly from the map's elites, as a run's generation\nafter the random phase draws them; `gaitmap-adapt batch` evaluates the file."
+    )]
+    Offspring(tools::OffspringArgs),
     /// A map's progress over evaluations (max and mean speed, filled share) from its log.dat, as CSV.
     #[command(
         after_help = "Example:\n  gaitmap-master progress --niches 20000 runs/20k-1/log.dat"
@@ -76,6 +81,7 @@ impl Command {
             Command::Cvt(args) => tools::cvt(args),
             Command::Quality(args) => tools::quality(args),
             Command::Progress(args) => tools::progress(args),
+            Command::Offspring(args) => tools::offspring(args),
         }
     }
 }

@@ -1,14 +1,15 @@
 //! The smaller subcommands: `status` of a running master, `serve` a finished map, compute a
-//! `cvt`, and the `quality` and `progress` tables.
+//! `cvt`, the `quality` and `progress` tables, and a map's `offspring`.
 
 use super::access::AccessArgs;
 use crate::net::{serve, status};
 use crate::run::progress::CvtReporter;
 use anyhow::{Context, Result};
 use clap::Args;
-use gaitmap_common::qd::archive::TextMap;
+use gaitmap_common::qd::archive::{MapFile, TextMap};
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids, CvtParams};
 use gaitmap_common::qd::quality;
+use gaitmap_common::qd::variation::Variation;
 use gaitmap_common::util::files::write_atomic;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -80,6 +81,25 @@ pub struct QualityArgs {
     /// Write the CSV here instead of standard output.
     #[arg(long, short)]
     output: Option<PathBuf>,
+}
+
+/// Flags of `offspring`.
+#[derive(Args)]
+pub struct OffspringArgs {
+    /// The map whose elites are the parents: a binary archive or a text map.
+    map: PathBuf,
+    /// Children to breed.
+    #[arg(long, default_value_t = 1000)]
+    count: usize,
+    /// Seed of the parents' draws and of the operator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Descriptor dimension of a text map.
+    #[arg(long, default_value_t = 6)]
+    dim: usize,
+    /// Write the genomes here (one per line, comma-separated) instead of standard output.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Flags of `progress`.
@@ -175,4 +195,26 @@ pub(super) fn progress(args: &ProgressArgs) -> Result<()> {
         .with_context(|| format!("cannot read the log {}", args.log.display()))?;
     let log = quality::parse_log(&text, &args.log.display().to_string())?;
     write_or_print(&args.output, &quality::progress_csv(&log, args.niches))
+}
+
+pub(super) fn offspring(args: &OffspringArgs) -> Result<()> {
+    let genomes: Vec<Vec<f64>> = match MapFile::read(&args.map, args.dim)? {
+        MapFile::Binary(archive) => archive.elites().map(|e| e.genome).collect(),
+        MapFile::Text(map) => map.elites.into_iter().map(|e| e.genome).collect(),
+    };
+    if genomes.is_empty() {
+        anyhow::bail!(
+            "the map {} holds no elite to breed from",
+            args.map.display()
+        );
+    }
+    let parents: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
+    let children = Variation::default().offspring(&parents, args.count, args.seed);
+    let mut text = String::new();
+    for child in children.chunks(parents[0].len()) {
+        let genes: Vec<String> = child.iter().map(f64::to_string).collect();
+        text += &genes.join(",");
+        text.push('\n');
+    }
+    write_or_print(&args.out, &text)
 }
