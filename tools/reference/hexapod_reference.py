@@ -160,6 +160,7 @@ def run(cid, urdf, package_root, genes, failed, duration, collisions, trace):
     lowest = {leg: [math.inf] * 3 for leg in failed}
     highest = {leg: [-math.inf] * 3 for leg in failed}
     reason = "completed"
+    stopped_by = None
     for n in range(steps):
         k = n % SAMPLES
         targets = {}
@@ -174,11 +175,15 @@ def run(cid, urdf, package_root, genes, failed, duration, collisions, trace):
                 maxVelocity=vmax,
             )
         if collisions and n > 0:
-            if c.getContactPoints(robot, robot):
+            points = c.getContactPoints(robot, robot)
+            if points:
                 reason = f"robot collision at step {n}"
+                stopped_by = closest(points, joints)
                 break
-            if any(p[3] not in tibias for p in c.getContactPoints(robot, ground)):
+            points = [p for p in c.getContactPoints(robot, ground) if p[3] not in tibias]
+            if points:
                 reason = f"body-ground contact at step {n}"
+                stopped_by = closest(points, joints, ground=True)
                 break
         c.stepSimulation()
         feet = [False] * 6
@@ -213,6 +218,9 @@ def run(cid, urdf, package_root, genes, failed, duration, collisions, trace):
         "yaw_change_rad": yaw,
         "descriptor": (contact / steps).round(4).tolist() if reason == "completed" else [0] * 6,
         "termination": reason,
+        # The contact that stopped a map-building run: the two parts and the separation of
+        # its closest point, m (negative: overlapping).
+        "contact": stopped_by,
         "locked_drift_deg": {
             str(leg): [
                 [round(math.degrees(lowest[leg][k]), 2), round(math.degrees(highest[leg][k]), 2)]
@@ -221,6 +229,24 @@ def run(cid, urdf, package_root, genes, failed, duration, collisions, trace):
             for leg in sorted(failed)
         },
     }
+
+
+def link_name(link, joints):
+    """The project's name of a robot link index (the base is -1)."""
+    if link == -1:
+        return "the body"
+    kinds = {1: "coxa", 2: "femur", 3: "tibia"}
+    for (leg, kind), (j, *_rest) in joints.items():
+        if j == link:
+            return f"the {kinds[kind]} of leg {leg}"
+    raise ValueError(f"no joint has link index {link}")
+
+
+def closest(points, joints, ground=False):
+    """The parts and the separation of the closest of these contact points."""
+    p = min(points, key=lambda p: p[8])
+    other = "the ground" if ground else link_name(p[4], joints)
+    return {"parts": [link_name(p[3], joints), other], "separation_m": p[8]}
 
 
 def trace_header():
