@@ -8,6 +8,9 @@
 #[cfg(test)]
 mod fidelity;
 pub mod fingerprint;
+mod hulls;
+#[cfg(test)]
+mod offspring_fidelity;
 pub mod reference;
 mod settings;
 #[cfg(test)]
@@ -15,6 +18,7 @@ mod tests;
 pub mod trace;
 mod world;
 
+use hulls::Hulls;
 pub use settings::SimSettings;
 use world::World;
 pub use world::{LinkShape, Part};
@@ -23,6 +27,7 @@ use crate::hexapod::controller::{GaitController, Infeasible, SAMPLES_PER_CYCLE};
 use crate::hexapod::genome::Genome;
 use crate::hexapod::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use std::fmt;
+use std::sync::Arc;
 
 /// Joint angles a failed leg is locked at: coxa 0, femur +pi/2, tibia -150 deg.
 pub const LOCKED_LEG_ANGLES: [f64; JOINTS_PER_LEG] =
@@ -156,6 +161,8 @@ pub struct StepRecord {
 pub struct Simulator {
     model: RobotModel,
     controller: GaitController,
+    /// The links' collision hulls of map building.
+    hulls: Arc<Hulls>,
     /// The physics settings every evaluation uses.
     pub settings: SimSettings,
 }
@@ -165,9 +172,11 @@ impl Simulator {
     pub fn new(settings: SimSettings) -> Result<Simulator, ModelError> {
         let model = RobotModel::embedded()?;
         let controller = GaitController::new(&model);
+        let hulls = Arc::new(Hulls::new(&model, &settings));
         Ok(Simulator {
             model,
             controller,
+            hulls,
             settings,
         })
     }
@@ -196,6 +205,7 @@ impl Simulator {
             0.0,
             &[[0.0; JOINTS_PER_LEG]; LEG_COUNT],
             &[false; LEG_COUNT],
+            None,
         );
         (world.link_parts(), world.link_shapes())
     }
@@ -241,39 +251,35 @@ impl Simulator {
             height,
             &targets_at(0),
             &failed_legs,
+            (mode == Mode::MapBuilding).then_some(&self.hulls),
         );
         let steps = self.settings.steps();
         let mut contact_steps = [0usize; LEG_COUNT];
         for step in 0..steps {
             let targets = targets_at(step % SAMPLES_PER_CYCLE);
             world.command(&targets, self.settings.servo_gain);
+            if let Some((first, second)) = world.hull_contact() {
+                return failed(match second {
+                    Part::Ground => Termination::BodyGround { step, part: first },
+                    _ => Termination::RobotCollision {
+                        step,
+                        first,
+                        second,
+                    },
+                });
+            }
             world.physics.step();
 
             let mut feet = [false; LEG_COUNT];
-            for (a, b) in world.contacts(self.settings.contact_distance) {
-                let (other, ground) = match (a, b) {
-                    (Part::Ground, p) | (p, Part::Ground) => (p, true),
-                    _ => (a, false),
-                };
-                match (other, ground) {
-                    (
-                        Part::Leg {
-                            leg,
-                            link: JointKind::Tibia,
-                        },
-                        true,
-                    ) => feet[leg - 1] = true,
-                    (part, true) if mode == Mode::MapBuilding => {
-                        return failed(Termination::BodyGround { step, part });
+            // Only the feet: in map building the hulls judged the rest before the step, and a
+            // damaged robot's other contacts end nothing.
+            for pair in world.contacts(self.settings.contact_distance) {
+                if let (Part::Ground, Part::Leg { leg, link })
+                | (Part::Leg { leg, link }, Part::Ground) = pair
+                {
+                    if link == JointKind::Tibia {
+                        feet[leg - 1] = true;
                     }
-                    (_, false) if mode == Mode::MapBuilding => {
-                        return failed(Termination::RobotCollision {
-                            step,
-                            first: a,
-                            second: b,
-                        });
-                    }
-                    _ => {}
                 }
             }
             let base = world.physics.bodies[world.base].position();

@@ -14,7 +14,10 @@ pub struct SimSettings {
     pub servo_gain: f64,
     /// Damping of Rapier's velocity motor (large: the servo tracks its desired velocity stiffly).
     pub servo_damping: f32,
-    /// Contact points within this distance count as contact (feet, collisions), m.
+    /// A link's contact with the ground counts from this separation, m: the reference reports
+    /// one once its hull comes within 2 mm (its 1-mm margin and 1 mm more, whatever the link;
+    /// measured by `tools/reference/contact_thresholds.py`). It counts the feet, and in map
+    /// building ends the walk of a link that is not a tibia.
     pub contact_distance: f32,
     /// Friction on the ground and the tibias (combined by multiplication).
     pub foot_friction: f32,
@@ -39,13 +42,20 @@ pub struct SimSettings {
     pub contact_frequency: f32,
     /// Rapier's length unit (scales its allowed penetration and prediction distance), m.
     pub length_unit: f32,
-    /// Contact prediction distance, m (at least `contact_distance`, or near contacts go unseen).
+    /// Contact prediction distance, m (at least `contact_distance`, or near contacts go unseen;
+    /// hulls see their margins beyond it).
     pub prediction_distance: f32,
     /// Largest impulse per step that holds a failed leg's joint still, N m s. A failed leg is
     /// never commanded: as in the reference simulator it stays under PyBullet's default joint
     /// motor (velocity 0, max impulse 1.0 per step, no position correction), far stronger than
     /// the servo's rated effort, so a loaded leg drifts a few degrees but never gives way.
     pub locked_leg_impulse: f64,
+    /// The margin around each link's collision hull in the reference (PyBullet's for a URDF
+    /// mesh): the separations it reports are the hulls' less twice this, m.
+    pub hull_margin: f32,
+    /// Bullet's contact-breaking threshold per metre of a link's bounding radius: two links'
+    /// contact is reported once their margins are nearer than the smaller link's threshold.
+    pub breaking_threshold_factor: f64,
 }
 
 impl Default for SimSettings {
@@ -55,7 +65,7 @@ impl Default for SimSettings {
             dt: 1.0 / SAMPLES_PER_CYCLE as f64,
             servo_gain: 24.0,
             servo_damping: 1.0e4,
-            contact_distance: 0.0025,
+            contact_distance: 0.002,
             foot_friction: 0.7,
             link_friction: 0.5,
             dof_damping: 0.04,
@@ -66,6 +76,8 @@ impl Default for SimSettings {
             length_unit: 0.1,
             prediction_distance: 0.004,
             locked_leg_impulse: 1.0,
+            hull_margin: 0.001,
+            breaking_threshold_factor: 0.02,
         }
     }
 }

@@ -187,7 +187,9 @@ fn evaluations_are_the_ones_earlier_builds_computed() {
     // Changes meant to make the simulation cheaper without changing it (the position limits
     // switched on only for steps in which they can act) must keep every bit: the 5-s tripod
     // intact, with legs 1 and 4 locked, and a wider gait. A change that moves a value on
-    // purpose updates the hash here and says so.
+    // purpose updates the hash here and says so. Last moved by the map-building rule of the
+    // reference's hulls, with feet counted from 2 mm instead of 2.5 (the tripods' speeds kept
+    // every bit; their duty factors moved).
     let sim = simulator(5.0);
     let wide = tripod_with(|p| {
         p.v = 0.3;
@@ -213,7 +215,7 @@ fn evaluations_are_the_ones_earlier_builds_computed() {
         bytes.extend(e.termination.to_string().bytes());
     }
     let hash = crate::util::hash::Fnv1a::of(&bytes);
-    assert_eq!(hash, 0xe62b_46ec_cbef_7412, "hash {hash:#018x}");
+    assert_eq!(hash, 0x738a_8c61_0502_a116, "hash {hash:#018x}");
 }
 
 #[test]
@@ -225,7 +227,7 @@ fn a_joint_driven_past_its_limit_is_held_at_it() {
     let limit = model.legs[0].joints[2].limits.upper;
     let mut targets = [[0.0, 0.6, -1.8]; LEG_COUNT];
     targets[0][2] = limit + 0.3;
-    let mut world = World::new(&model, &settings, 0.5, &targets, &[false; LEG_COUNT]);
+    let mut world = World::new(&model, &settings, 0.5, &targets, &[false; LEG_COUNT], None);
     for _ in 0..48 {
         world.command(&targets, settings.servo_gain);
         world.physics.step();

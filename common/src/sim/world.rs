@@ -1,12 +1,15 @@
 //! Builds one physics world: the URDF robot as a Rapier multibody (z up, 240 Hz), the ground
 //! plane, friction and damping, the contact filtering of the spec, and the velocity servos.
+//! In map building the links' hulls judge every contact but the feet's (see [`super::hulls`]).
 //! A world is built per evaluation and owns nothing that outlives it.
 
+use super::hulls::{HullWatch, Hulls};
 use super::settings::SimSettings;
 use crate::hexapod::robot::{JointKind, JointLimits, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::path::Path;
+use std::sync::Arc;
 
 /// What a collider belongs to, for contact classification.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,9 +47,22 @@ fn leg_group(leg: usize) -> Group {
     Group::from_bits_truncate(1 << (3 + leg))
 }
 
-/// Collision groups realising spec 1.5: base-femur pairs never collide, and the links of a
-/// locked (failed) leg ignore each other. Parent-child pairs are excluded by the joints.
-fn groups(part: Part, failed: &[bool; LEG_COUNT]) -> InteractionGroups {
+/// Collision groups of the solid primitives. In map building the hulls judge every contact but
+/// the feet's, so only the tibias meet the ground and nothing else meets anything. Otherwise
+/// those of spec 1.5: base-femur pairs never collide, and the links of a locked (failed) leg
+/// ignore each other. Parent-child pairs are excluded by the joints.
+fn groups(part: Part, failed: &[bool; LEG_COUNT], map_building: bool) -> InteractionGroups {
+    if map_building {
+        let (membership, filter) = match part {
+            Part::Ground => (GROUP_GROUND, Group::ALL),
+            Part::Leg {
+                leg,
+                link: JointKind::Tibia,
+            } => (leg_group(leg), GROUP_GROUND),
+            _ => (Group::NONE, Group::NONE),
+        };
+        return InteractionGroups::new(membership, filter, InteractionTestMode::And);
+    }
     let (membership, filter) = match part {
         Part::Ground => (GROUP_GROUND, Group::ALL),
         Part::Base => (GROUP_BASE, Group::ALL - GROUP_FEMUR),
@@ -87,6 +103,8 @@ pub struct World {
     parts: Vec<Option<Part>>,
     /// Every link's rigid body and part, in the URDF's link order.
     links: Vec<(RigidBodyHandle, Part)>,
+    /// The map-building rule on the links' hulls, in map building.
+    watch: Option<HullWatch>,
 }
 
 /// One collision shape of a link, in the link body's frame: what a replay draws.
@@ -110,13 +128,15 @@ fn pose_array(pose: &Pose) -> [f32; 7] {
 }
 
 impl World {
-    /// Spawns the robot: base at height `height`, yaw +pi/6, joints at `initial` angles.
+    /// Spawns the robot: base at height `height`, yaw +pi/6, joints at `initial` angles; with
+    /// `hulls`, for map building.
     pub fn new(
         model: &RobotModel,
         settings: &SimSettings,
         height: f64,
         initial: &[[f64; JOINTS_PER_LEG]; LEG_COUNT],
         failed: &[bool; LEG_COUNT],
+        hulls: Option<&Arc<Hulls>>,
     ) -> World {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
@@ -151,7 +171,9 @@ impl World {
             let name = &model.urdf.links[link.urdf_link_index].name;
             let part = part_of_link(name);
             for collider in &mut link.colliders {
-                collider.collider.set_collision_groups(groups(part, failed));
+                collider
+                    .collider
+                    .set_collision_groups(groups(part, failed, hulls.is_some()));
                 if matches!(
                     part,
                     Part::Leg {
@@ -200,7 +222,7 @@ impl World {
                 .friction(settings.foot_friction)
                 .friction_combine_rule(CoefficientCombineRule::Multiply)
                 .restitution(0.0)
-                .collision_groups(groups(Part::Ground, failed)),
+                .collision_groups(groups(Part::Ground, failed, hulls.is_some())),
         );
         record_part(&mut parts, ground, Part::Ground);
 
@@ -227,6 +249,7 @@ impl World {
             })
         });
 
+        let watch = hulls.map(|h| HullWatch::new(h.clone(), &link_parts, settings));
         let mut world = World {
             physics,
             base,
@@ -235,6 +258,7 @@ impl World {
             failed: *failed,
             parts,
             links,
+            watch,
         };
         world.pose_joints(initial, settings);
         world
@@ -363,6 +387,19 @@ impl World {
             .get(collider.into_raw_parts().0 as usize)
             .copied()
             .flatten()
+    }
+
+    /// In map building, the first pair of parts (or a part and the ground) whose hulls are in
+    /// contact at the links' present poses: the contact the coming step's collision detection
+    /// would report, as the reference reports it.
+    pub fn hull_contact(&self) -> Option<(Part, Part)> {
+        let watch = self.watch.as_ref()?;
+        let poses: Vec<Pose> = self
+            .links
+            .iter()
+            .map(|(body, _)| *self.physics.bodies[*body].position())
+            .collect();
+        watch.contact(&poses)
     }
 
     /// Every contacting pair of parts whose closest contact point is within `distance`.

@@ -1,0 +1,298 @@
+//! The map-building collision rule on the reference's shapes. The reference simulator
+//! (PyBullet) collides each link as the convex hull of its mesh, with a 1-mm margin around it,
+//! and reports a contact of a link once its margin comes nearer another's than the smaller of
+//! their two contact-breaking thresholds (Bullet's: 0.02 times the radius of the sphere that
+//! bounds the link, taken about its centre of mass in its principal axes of inertia), or the
+//! ground nearer than its own. A bred genome that ends its walk on such a contact there must
+//! end it here too, so map building watches those hulls at those distances ([`HullWatch`]);
+//! the solid primitives of the URDF carry the feet and every force.
+
+use super::settings::SimSettings;
+use super::Part;
+use crate::hexapod::robot::{JointKind, LinkSpec, RobotModel};
+use rapier3d::na::Matrix3;
+use rapier3d::parry::query;
+use rapier3d::parry::shape::ConvexPolyhedron;
+use rapier3d::prelude::*;
+use std::fmt;
+use std::sync::Arc;
+
+/// The hull vertices, `link x y z` a line (written by `tools/reference/collision_hulls.py`).
+const HULLS: &str = include_str!("../../robot/hulls.txt");
+
+/// The links whose hulls the file holds, in the kinds a part can be.
+const KINDS: [&str; 4] = ["base", "coxa", "femur", "tibia"];
+
+/// One link kind's hull: the shape and what its reach is computed from.
+#[derive(Clone)]
+struct LinkHull {
+    shape: ConvexPolyhedron,
+    /// Centre and half extents of the hull's bounding box in the link frame, m.
+    centre: [f64; 3],
+    half_extents: [f64; 3],
+}
+
+/// The hull of every link kind, built once per simulator and shared by its worlds.
+#[derive(Clone)]
+pub struct Hulls {
+    /// base, coxa, femur, tibia.
+    links: [LinkHull; 4],
+    /// The reach of each kind (see [`Hulls::reach`]), in the order of `links`.
+    reach: [Real; 4],
+}
+
+impl fmt::Debug for Hulls {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Hulls").field("reach", &self.reach).finish()
+    }
+}
+
+impl Hulls {
+    /// The embedded hulls, with the reach each has on `model` (its centres of mass and
+    /// inertias) under `settings`.
+    pub fn new(model: &RobotModel, settings: &SimSettings) -> Hulls {
+        let links = KINDS.map(|kind| {
+            let points: Vec<Vector> = HULLS
+                .lines()
+                .filter_map(|line| line.strip_prefix(kind)?.strip_prefix(' '))
+                .map(|xyz| {
+                    let v: Vec<f32> = xyz
+                        .split_whitespace()
+                        .map(|n| n.parse().expect("the embedded hulls are numbers"))
+                        .collect();
+                    Vector::new(v[0], v[1], v[2])
+                })
+                .collect();
+            let (mut low, mut high) = ([f64::MAX; 3], [f64::MIN; 3]);
+            for p in &points {
+                for (axis, value) in p.to_array().into_iter().enumerate() {
+                    low[axis] = low[axis].min(value as f64);
+                    high[axis] = high[axis].max(value as f64);
+                }
+            }
+            LinkHull {
+                shape: ConvexPolyhedron::from_convex_hull(&points)
+                    .expect("the embedded hulls are 3-D"),
+                centre: std::array::from_fn(|a| 0.5 * (low[a] + high[a])),
+                half_extents: std::array::from_fn(|a| 0.5 * (high[a] - low[a])),
+            }
+        });
+        let leg = &model.legs[0].links;
+        let specs = [&model.base, &leg[0], &leg[1], &leg[2]];
+        let reach = std::array::from_fn(|i| reach(&links[i], specs[i], settings) as Real);
+        Hulls { links, reach }
+    }
+
+    /// The kind of a robot part (an index into `links`).
+    fn kind(part: Part) -> usize {
+        match part {
+            Part::Ground => unreachable!("the ground has no hull"),
+            Part::Base => 0,
+            Part::Leg { link, .. } => 1 + link as usize,
+        }
+    }
+
+    /// How near, outside its margin, another hull (or the ground) may come to this part's
+    /// before the reference reports their contact, if this part's reach is the smaller, m.
+    #[cfg(test)]
+    fn reach(&self, part: Part) -> Real {
+        self.reach[Hulls::kind(part)]
+    }
+}
+
+/// The pairs one world's map-building rule watches: every robot pair of spec 1.5 (not parent
+/// and child, not body and femur) and every link but the tibias against the ground, each with
+/// the separation of their hulls at which the reference reports the contact.
+pub struct HullWatch {
+    hulls: Arc<Hulls>,
+    /// Each link's part and hull kind, in the order of the poses [`HullWatch::contact`] takes.
+    links: Vec<(Part, usize)>,
+    /// Two links and the hull separation at which they touch.
+    pairs: Vec<(usize, usize, Real)>,
+    /// A link and the height of its hull above the ground at which it touches.
+    ground: Vec<(usize, Real)>,
+}
+
+impl HullWatch {
+    /// The watch over links of these parts (the world's links, in its order).
+    pub fn new(hulls: Arc<Hulls>, parts: &[Part], settings: &SimSettings) -> HullWatch {
+        let links: Vec<(Part, usize)> = parts.iter().map(|&p| (p, Hulls::kind(p))).collect();
+        let margin = settings.hull_margin;
+        let mut pairs = Vec::new();
+        for (i, &(a, ka)) in links.iter().enumerate() {
+            for (j, &(b, kb)) in links.iter().enumerate().skip(i + 1) {
+                if watched(a, b) {
+                    pairs.push((i, j, 2.0 * margin + hulls.reach[ka].min(hulls.reach[kb])));
+                }
+            }
+        }
+        let ground = links
+            .iter()
+            .enumerate()
+            .filter(|(_, (part, _))| !is_tibia(*part))
+            .map(|(i, &(_, k))| (i, margin + hulls.reach[k]))
+            .collect();
+        HullWatch {
+            hulls,
+            links,
+            pairs,
+            ground,
+        }
+    }
+
+    /// The first watched pair in contact with the links at `poses`: a part and the ground, or
+    /// two parts.
+    pub fn contact(&self, poses: &[Pose]) -> Option<(Part, Part)> {
+        // Each hull's bounding box in the world, from its local box: a cheap test first.
+        let boxes: Vec<(Vector, Vector)> = self
+            .links
+            .iter()
+            .zip(poses)
+            .map(|(&(_, k), pose)| {
+                let hull = &self.hulls.links[k];
+                let centre = Vector::from(hull.centre.map(|c| c as Real));
+                let half = hull.half_extents.map(|e| e as Real);
+                let extent = [Vector::X, Vector::Y, Vector::Z]
+                    .iter()
+                    .zip(half)
+                    .map(|(axis, e)| pose.transform_vector(*axis).abs() * e)
+                    .fold(Vector::ZERO, |sum, v| sum + v);
+                (pose.transform_point(centre), extent)
+            })
+            .collect();
+        for &(i, height) in &self.ground {
+            let (centre, extent) = boxes[i];
+            if centre.z - extent.z > height {
+                continue;
+            }
+            let down = poses[i].rotation.inverse() * -Vector::Z;
+            let hull = &self.hulls.links[self.links[i].1].shape;
+            if poses[i].transform_point(hull.local_support_point(down)).z <= height {
+                return Some((self.links[i].0, Part::Ground));
+            }
+        }
+        for &(i, j, distance) in &self.pairs {
+            let ((ci, ei), (cj, ej)) = (boxes[i], boxes[j]);
+            let gap = (ci - cj).abs() - ei - ej;
+            if gap.max_element() > distance {
+                continue;
+            }
+            let (hi, hj) = (
+                &self.hulls.links[self.links[i].1],
+                &self.hulls.links[self.links[j].1],
+            );
+            let apart = query::distance(&poses[i], &hi.shape, &poses[j], &hj.shape)
+                .expect("convex hulls have a distance");
+            if apart.distance <= distance {
+                return Some((self.links[i].0, self.links[j].0));
+            }
+        }
+        None
+    }
+}
+
+fn is_tibia(part: Part) -> bool {
+    matches!(
+        part,
+        Part::Leg {
+            link: JointKind::Tibia,
+            ..
+        }
+    )
+}
+
+/// Whether spec 1.5 lets two robot parts collide: not a parent and its child, not the body and
+/// a femur.
+fn watched(a: Part, b: Part) -> bool {
+    match (a, b) {
+        (Part::Base, Part::Leg { link, .. }) | (Part::Leg { link, .. }, Part::Base) => {
+            link == JointKind::Tibia
+        }
+        (Part::Leg { leg: la, link: ka }, Part::Leg { leg: lb, link: kb }) => {
+            la != lb || (ka as usize).abs_diff(kb as usize) > 1
+        }
+        _ => false,
+    }
+}
+
+/// Bullet's contact-breaking threshold of a link: `breaking_threshold_factor` times the
+/// link's angular motion disc, the distance from its centre of mass to the centre of its
+/// bounding box plus that box's half diagonal. Bullet boxes the hull (grown by the margin twice,
+/// once by the hull and once by its box) in the mesh frame, turns that box into the principal
+/// axes of inertia, boxes it again and grows it by the compound shape's margin.
+fn reach(hull: &LinkHull, link: &LinkSpec, settings: &SimSettings) -> f64 {
+    let [ixx, ixy, ixz, iyy, iyz, izz] = link.inertia;
+    let inertia = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+    let axes = inertia.symmetric_eigen().eigenvectors;
+    let margin = settings.hull_margin as f64;
+    let grown = hull.half_extents.map(|e| e + 2.0 * margin);
+    let mut half_diagonal = 0.0;
+    for row in 0..3 {
+        let extent: f64 = (0..3).map(|a| axes[(a, row)].abs() * grown[a]).sum::<f64>() + margin;
+        half_diagonal += extent * extent;
+    }
+    let offset: f64 = (0..3)
+        .map(|a| (hull.centre[a] - link.com[a]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    settings.breaking_threshold_factor * (offset + half_diagonal.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hexapod::robot::JointKind;
+    use crate::sim::Part;
+
+    #[test]
+    fn each_links_reach_is_the_threshold_the_reference_reports_contacts_at() {
+        // The separations (beyond the margins) at which PyBullet starts reporting a contact
+        // between two links of the paper's robot, found by bisection on a joint angle
+        // (tools/reference/contact_thresholds.py): coxa 1.7932 mm, femur 1.6821, tibia 2.5940.
+        // The body's is larger than the tibia's (a body-tibia pair was once seen at 2.5940 mm).
+        let model = RobotModel::embedded().unwrap();
+        let hulls = Hulls::new(&model, &SimSettings::default());
+        let leg = |link| Part::Leg { leg: 1, link };
+        let mm = |part| hulls.reach(part) as f64 * 1000.0;
+        for (part, expected) in [
+            (leg(JointKind::Coxa), 1.7932),
+            (leg(JointKind::Femur), 1.6821),
+            (leg(JointKind::Tibia), 2.5940),
+        ] {
+            let got = mm(part);
+            assert!(
+                (got - expected).abs() < 0.002,
+                "{}: {got:.4} mm, reference {expected}",
+                part.describe()
+            );
+        }
+        assert!(mm(Part::Base) > mm(leg(JointKind::Tibia)));
+    }
+}
+
+#[cfg(test)]
+mod watch_tests {
+    use super::*;
+
+    #[test]
+    fn the_watched_pairs_are_those_spec_1_5_lets_collide() {
+        let leg = |leg, link| Part::Leg { leg, link };
+        assert!(watched(Part::Base, leg(3, JointKind::Tibia)));
+        assert!(!watched(Part::Base, leg(3, JointKind::Femur)));
+        assert!(!watched(leg(2, JointKind::Coxa), Part::Base));
+        assert!(watched(leg(2, JointKind::Coxa), leg(2, JointKind::Tibia)));
+        assert!(!watched(leg(2, JointKind::Coxa), leg(2, JointKind::Femur)));
+        assert!(!watched(leg(2, JointKind::Femur), leg(2, JointKind::Tibia)));
+        assert!(watched(leg(2, JointKind::Femur), leg(3, JointKind::Femur)));
+        let mut parts = vec![Part::Base];
+        for l in 1..=6 {
+            parts.extend(JointKind::ALL.map(|k| leg(l, k)));
+        }
+        let model = RobotModel::embedded().unwrap();
+        let settings = SimSettings::default();
+        let watch = HullWatch::new(Arc::new(Hulls::new(&model, &settings)), &parts, &settings);
+        // 6 body-tibia, 6 coxa-tibia, 9 pairs for each of the 15 pairs of legs.
+        assert_eq!(watch.pairs.len(), 6 + 6 + 15 * 9);
+        assert_eq!(watch.ground.len(), 1 + 6 * 2);
+    }
+}
