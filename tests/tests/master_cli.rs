@@ -3,7 +3,7 @@
 use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::quality::parse_log;
-use gaitmap_e2e::{binary, scratch};
+use gaitmap_e2e::{binary, scratch, succeeded};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -185,4 +185,85 @@ fn quality_and_progress_turn_runs_into_csv() {
     let missing = master(&["progress", "--niches", "50", "/nonexistent/log.dat"]);
     assert_eq!(text(&missing.stderr).lines().count(), 1);
     assert!(text(&missing.stderr).starts_with("error: cannot read the log /nonexistent/log.dat"));
+}
+
+#[test]
+fn a_maps_offspring_are_bred_and_evaluated_as_files() {
+    let dir = scratch("offspring");
+    let map =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../common/tests/data/pymap_elites_archive.dat");
+    let children = dir.join("children.csv");
+    let bred = |seed: &str, out: &Path| {
+        let args = [
+            "offspring",
+            map.to_str().unwrap(),
+            "--count",
+            "12",
+            "--seed",
+            seed,
+            "--out",
+        ];
+        succeeded(&master(&[&args[..], &[out.to_str().unwrap()]].concat()))
+    };
+    bred("4", &children);
+    let text_of = |p: &Path| std::fs::read_to_string(p).unwrap();
+    let genomes: Vec<Vec<f64>> = text_of(&children)
+        .lines()
+        .map(|l| l.split(',').map(|g| g.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(genomes.len(), 12);
+    assert!(genomes
+        .iter()
+        .all(|g| g.len() == 32 && g.iter().all(|x| (0.0..=1.0).contains(x))));
+    let again = dir.join("again.csv");
+    bred("4", &again);
+    assert_eq!(
+        text_of(&children),
+        text_of(&again),
+        "the seed fixes the children"
+    );
+    bred("5", &again);
+    assert_ne!(text_of(&children), text_of(&again));
+
+    let adapt = |args: &[&str]| {
+        Command::new(binary("gaitmap-adapt"))
+            .args(args)
+            .output()
+            .expect("the binary runs")
+    };
+    let out = adapt(&["batch", children.to_str().unwrap(), "--threads", "2"]);
+    let lines: Vec<serde_json::Value> = succeeded(&out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 12);
+    for (i, line) in lines.iter().enumerate() {
+        assert_eq!(line["line"], i + 1);
+        let outcome = line["outcome"].as_str().unwrap();
+        assert!(
+            ["completed", "collided", "infeasible"].contains(&outcome),
+            "{line}"
+        );
+        assert_eq!(line["step"].is_null(), outcome != "collided", "{line}");
+    }
+
+    let bad = dir.join("bad.csv");
+    std::fs::write(
+        &bad,
+        format!("{}\n0.5,0.5\n", text_of(&children).lines().next().unwrap()),
+    )
+    .unwrap();
+    let out = adapt(&["batch", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("line 2: not a genome"), "{stderr}");
+    let empty = dir.join("empty.dat");
+    std::fs::write(&empty, "").unwrap();
+    let out = master(&["offspring", empty.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("holds no elite"),
+        "{}",
+        text(&out.stderr)
+    );
 }

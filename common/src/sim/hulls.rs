@@ -7,8 +7,8 @@
 //! end it here too, so map building watches those hulls at those distances ([`HullWatch`]);
 //! the solid primitives of the URDF carry the feet and every force.
 
+use super::parts::Part;
 use super::settings::SimSettings;
-use super::Part;
 use crate::hexapod::robot::{JointKind, LinkSpec, RobotModel};
 use rapier3d::na::Matrix3;
 use rapier3d::parry::query;
@@ -107,10 +107,18 @@ pub struct HullWatch {
     hulls: Arc<Hulls>,
     /// Each link's part and hull kind, in the order of the poses [`HullWatch::contact`] takes.
     links: Vec<(Part, usize)>,
-    /// Two links and the hull separation at which they touch.
-    pairs: Vec<(usize, usize, Real)>,
+    /// The watched pairs of links.
+    pairs: Vec<WatchedPair>,
     /// A link and the height of its hull above the ground at which it touches.
     ground: Vec<(usize, Real)>,
+    /// Each hull's bounding box in the world at the poses of the last check: centre, extent.
+    boxes: Vec<(Vector, Vector)>,
+}
+
+/// Two watched links and the separation of their hulls at which they touch.
+struct WatchedPair {
+    links: (usize, usize),
+    touching: Real,
 }
 
 impl HullWatch {
@@ -122,7 +130,10 @@ impl HullWatch {
         for (i, &(a, ka)) in links.iter().enumerate() {
             for (j, &(b, kb)) in links.iter().enumerate().skip(i + 1) {
                 if watched(a, b) {
-                    pairs.push((i, j, 2.0 * margin + hulls.reach[ka].min(hulls.reach[kb])));
+                    pairs.push(WatchedPair {
+                        links: (i, j),
+                        touching: 2.0 * margin + hulls.reach[ka].min(hulls.reach[kb]),
+                    });
                 }
             }
         }
@@ -133,6 +144,7 @@ impl HullWatch {
             .map(|(i, &(_, k))| (i, margin + hulls.reach[k]))
             .collect();
         HullWatch {
+            boxes: Vec::with_capacity(links.len()),
             hulls,
             links,
             pairs,
@@ -142,14 +154,13 @@ impl HullWatch {
 
     /// The first watched pair in contact with the links at `poses`: a part and the ground, or
     /// two parts.
-    pub fn contact(&self, poses: &[Pose]) -> Option<(Part, Part)> {
+    pub fn contact(&mut self, poses: &[Pose]) -> Option<(Part, Part)> {
+        let hulls = &self.hulls;
         // Each hull's bounding box in the world, from its local box: a cheap test first.
-        let boxes: Vec<(Vector, Vector)> = self
-            .links
-            .iter()
-            .zip(poses)
-            .map(|(&(_, k), pose)| {
-                let hull = &self.hulls.links[k];
+        self.boxes.clear();
+        self.boxes
+            .extend(self.links.iter().zip(poses).map(|(&(_, k), pose)| {
+                let hull = &hulls.links[k];
                 let centre = Vector::from(hull.centre.map(|c| c as Real));
                 let half = hull.half_extents.map(|e| e as Real);
                 let extent = [Vector::X, Vector::Y, Vector::Z]
@@ -158,32 +169,29 @@ impl HullWatch {
                     .map(|(axis, e)| pose.transform_vector(*axis).abs() * e)
                     .fold(Vector::ZERO, |sum, v| sum + v);
                 (pose.transform_point(centre), extent)
-            })
-            .collect();
+            }));
         for &(i, height) in &self.ground {
-            let (centre, extent) = boxes[i];
+            let (centre, extent) = self.boxes[i];
             if centre.z - extent.z > height {
                 continue;
             }
             let down = poses[i].rotation.inverse() * -Vector::Z;
-            let hull = &self.hulls.links[self.links[i].1].shape;
+            let hull = &hulls.links[self.links[i].1].shape;
             if poses[i].transform_point(hull.local_support_point(down)).z <= height {
                 return Some((self.links[i].0, Part::Ground));
             }
         }
-        for &(i, j, distance) in &self.pairs {
-            let ((ci, ei), (cj, ej)) = (boxes[i], boxes[j]);
-            let gap = (ci - cj).abs() - ei - ej;
-            if gap.max_element() > distance {
+        for pair in &self.pairs {
+            let (i, j) = pair.links;
+            let ((ci, ei), (cj, ej)) = (self.boxes[i], self.boxes[j]);
+            if ((ci - cj).abs() - ei - ej).max_element() > pair.touching {
                 continue;
             }
-            let (hi, hj) = (
-                &self.hulls.links[self.links[i].1],
-                &self.hulls.links[self.links[j].1],
-            );
+            let (hi, hj) = (&hulls.links[self.links[i].1], &hulls.links[self.links[j].1]);
             let apart = query::distance(&poses[i], &hi.shape, &poses[j], &hj.shape)
-                .expect("convex hulls have a distance");
-            if apart.distance <= distance {
+                .expect("convex hulls have a distance")
+                .distance;
+            if apart <= pair.touching {
                 return Some((self.links[i].0, self.links[j].0));
             }
         }

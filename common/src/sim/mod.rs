@@ -11,6 +11,7 @@ pub mod fingerprint;
 mod hulls;
 #[cfg(test)]
 mod offspring_fidelity;
+mod parts;
 pub mod reference;
 mod settings;
 #[cfg(test)]
@@ -19,9 +20,10 @@ pub mod trace;
 mod world;
 
 use hulls::Hulls;
+pub use parts::Part;
 pub use settings::SimSettings;
+pub use world::LinkShape;
 use world::World;
-pub use world::{LinkShape, Part};
 
 use crate::hexapod::controller::{GaitController, Infeasible, SAMPLES_PER_CYCLE};
 use crate::hexapod::genome::Genome;

@@ -14,10 +14,10 @@ pub struct SimSettings {
     pub servo_gain: f64,
     /// Damping of Rapier's velocity motor (large: the servo tracks its desired velocity stiffly).
     pub servo_damping: f32,
-    /// A link's contact with the ground counts from this separation, m: the reference reports
-    /// one once its hull comes within 2 mm (its 1-mm margin and 1 mm more, whatever the link;
-    /// measured by `tools/reference/contact_thresholds.py`). It counts the feet, and in map
-    /// building ends the walk of a link that is not a tibia.
+    /// A foot touches the ground when its tibia's solids are within this separation of it, m.
+    /// 2 mm matches the reference's duty factors best on bred offspring (92 % of the gaits with
+    /// every duty factor within 0.05 of the reference's, 83 % at 2.5 mm and 89 % at 1.8); the
+    /// tripod's come within 0.008 of the reference's.
     pub contact_distance: f32,
     /// Friction on the ground and the tibias (combined by multiplication).
     pub foot_friction: f32,

@@ -4,39 +4,13 @@
 //! A world is built per evaluation and owns nothing that outlives it.
 
 use super::hulls::{HullWatch, Hulls};
+use super::parts::Part;
 use super::settings::SimSettings;
 use crate::hexapod::robot::{JointKind, JointLimits, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::path::Path;
 use std::sync::Arc;
-
-/// What a collider belongs to, for contact classification.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Part {
-    /// The ground plane.
-    Ground,
-    /// The robot's body.
-    Base,
-    /// A leg link: leg number 1..=6 and which link.
-    Leg {
-        /// The leg, 1..=6.
-        leg: usize,
-        /// The link, named after the joint that moves it.
-        link: JointKind,
-    },
-}
-
-impl Part {
-    /// A readable name, e.g. "tibia of leg 3".
-    pub fn describe(self) -> String {
-        match self {
-            Part::Ground => "the ground".into(),
-            Part::Base => "the body".into(),
-            Part::Leg { leg, link } => format!("the {link} of leg {leg}"),
-        }
-    }
-}
 
 const GROUP_BASE: Group = Group::GROUP_1;
 const GROUP_FEMUR: Group = Group::GROUP_2;
@@ -105,6 +79,8 @@ pub struct World {
     links: Vec<(RigidBodyHandle, Part)>,
     /// The map-building rule on the links' hulls, in map building.
     watch: Option<HullWatch>,
+    /// The links' poses, kept to spare an allocation per step.
+    poses: Vec<Pose>,
 }
 
 /// One collision shape of a link, in the link body's frame: what a replay draws.
@@ -259,6 +235,7 @@ impl World {
             parts,
             links,
             watch,
+            poses: Vec::new(),
         };
         world.pose_joints(initial, settings);
         world
@@ -392,14 +369,13 @@ impl World {
     /// In map building, the first pair of parts (or a part and the ground) whose hulls are in
     /// contact at the links' present poses: the contact the coming step's collision detection
     /// would report, as the reference reports it.
-    pub fn hull_contact(&self) -> Option<(Part, Part)> {
-        let watch = self.watch.as_ref()?;
-        let poses: Vec<Pose> = self
-            .links
-            .iter()
-            .map(|(body, _)| *self.physics.bodies[*body].position())
-            .collect();
-        watch.contact(&poses)
+    pub fn hull_contact(&mut self) -> Option<(Part, Part)> {
+        let watch = self.watch.as_mut()?;
+        let bodies = &self.physics.bodies;
+        self.poses.clear();
+        self.poses
+            .extend(self.links.iter().map(|(body, _)| *bodies[*body].position()));
+        watch.contact(&self.poses)
     }
 
     /// Every contacting pair of parts whose closest contact point is within `distance`.
