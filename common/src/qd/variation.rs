@@ -212,6 +212,7 @@ pub fn standard_normal(rng: &mut impl Rng) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use rand::Rng;
 
     proptest! {
         #[test]
