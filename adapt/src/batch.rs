@@ -8,7 +8,7 @@ use clap::Args;
 use gaitmap_common::hexapod::damage::FailedLegs;
 use gaitmap_common::hexapod::genome::Genome;
 use gaitmap_common::sim::{Evaluation, Mode, SimSettings, Simulator, Termination};
-use gaitmap_common::util::files::write_atomic;
+use gaitmap_common::util::files::write_or_print;
 use gaitmap_common::util::parallel::map_on_cores;
 use std::path::PathBuf;
 
@@ -61,14 +61,10 @@ pub fn run(args: &BatchArgs) -> Result<()> {
         out += &outcome_json(*line, evaluation, args.duration).to_string();
         out.push('\n');
     }
-    match &args.out {
-        Some(path) => write_atomic(path, out.as_bytes())
-            .with_context(|| format!("cannot write {}", path.display())),
-        None => {
-            print!("{out}");
-            Ok(())
-        }
-    }
+    write_or_print(args.out.as_deref(), out.as_bytes()).with_context(|| match &args.out {
+        Some(path) => format!("cannot write {}", path.display()),
+        None => "cannot write to standard output".into(),
+    })
 }
 
 /// One genome's line: `outcome` is the class a fidelity comparison counts (completed,

@@ -9,12 +9,11 @@
 
 use super::parts::Part;
 use super::settings::SimSettings;
-use crate::hexapod::robot::{JointKind, LinkSpec, RobotModel};
+use crate::hexapod::robot::{JointKind, RobotModel};
 use rapier3d::na::Matrix3;
 use rapier3d::parry::query;
 use rapier3d::parry::shape::ConvexPolyhedron;
 use rapier3d::prelude::*;
-use std::fmt;
 use std::sync::Arc;
 
 /// The hull vertices, `link x y z` a line (written by `tools/reference/collision_hulls.py`).
@@ -23,35 +22,33 @@ const HULLS: &str = include_str!("../../robot/hulls.txt");
 /// The links whose hulls the file holds, in the kinds a part can be.
 const KINDS: [&str; 4] = ["base", "coxa", "femur", "tibia"];
 
-/// One link kind's hull: the shape and what its reach is computed from.
-#[derive(Clone)]
+/// One link kind's hull: the shape, its bounding box, and the link's mass distribution that
+/// its reach is computed from.
+#[derive(Clone, Debug)]
 struct LinkHull {
     shape: ConvexPolyhedron,
     /// Centre and half extents of the hull's bounding box in the link frame, m.
-    centre: [f64; 3],
-    half_extents: [f64; 3],
+    centre: Vector,
+    half_extents: Vector,
+    /// The link's centre of mass, m, and principal axes of inertia (the columns).
+    com: [f64; 3],
+    axes: Matrix3<f64>,
 }
 
 /// The hull of every link kind, built once per simulator and shared by its worlds.
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 pub struct Hulls {
     /// base, coxa, femur, tibia.
     links: [LinkHull; 4],
-    /// The reach of each kind (see [`Hulls::reach`]), in the order of `links`.
-    reach: [Real; 4],
-}
-
-impl fmt::Debug for Hulls {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Hulls").field("reach", &self.reach).finish()
-    }
 }
 
 impl Hulls {
-    /// The embedded hulls, with the reach each has on `model` (its centres of mass and
-    /// inertias) under `settings`.
-    pub fn new(model: &RobotModel, settings: &SimSettings) -> Hulls {
-        let links = KINDS.map(|kind| {
+    /// The embedded hulls, on `model`'s links (their centres of mass and inertias).
+    pub fn new(model: &RobotModel) -> Hulls {
+        let leg = &model.legs[0].links;
+        let specs = [&model.base, &leg[0], &leg[1], &leg[2]];
+        let links = std::array::from_fn(|i| {
+            let kind = KINDS[i];
             let points: Vec<Vector> = HULLS
                 .lines()
                 .filter_map(|line| line.strip_prefix(kind)?.strip_prefix(' '))
@@ -63,24 +60,20 @@ impl Hulls {
                     Vector::new(v[0], v[1], v[2])
                 })
                 .collect();
-            let (mut low, mut high) = ([f64::MAX; 3], [f64::MIN; 3]);
-            for p in &points {
-                for (axis, value) in p.to_array().into_iter().enumerate() {
-                    low[axis] = low[axis].min(value as f64);
-                    high[axis] = high[axis].max(value as f64);
-                }
-            }
+            let low = points.iter().fold(Vector::MAX, |m, p| m.min(*p));
+            let high = points.iter().fold(Vector::MIN, |m, p| m.max(*p));
+            let [ixx, ixy, ixz, iyy, iyz, izz] = specs[i].inertia;
+            let inertia = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
             LinkHull {
                 shape: ConvexPolyhedron::from_convex_hull(&points)
                     .expect("the embedded hulls are 3-D"),
-                centre: std::array::from_fn(|a| 0.5 * (low[a] + high[a])),
-                half_extents: std::array::from_fn(|a| 0.5 * (high[a] - low[a])),
+                centre: 0.5 * (low + high),
+                half_extents: 0.5 * (high - low),
+                com: specs[i].com,
+                axes: inertia.symmetric_eigen().eigenvectors,
             }
         });
-        let leg = &model.legs[0].links;
-        let specs = [&model.base, &leg[0], &leg[1], &leg[2]];
-        let reach = std::array::from_fn(|i| reach(&links[i], specs[i], settings) as Real);
-        Hulls { links, reach }
+        Hulls { links }
     }
 
     /// The kind of a robot part (an index into `links`).
@@ -92,11 +85,31 @@ impl Hulls {
         }
     }
 
-    /// How near, outside its margin, another hull (or the ground) may come to this part's
-    /// before the reference reports their contact, if this part's reach is the smaller, m.
-    #[cfg(test)]
-    fn reach(&self, part: Part) -> Real {
-        self.reach[Hulls::kind(part)]
+    /// How near, outside its margin, another hull (or the ground) may come to a hull of this
+    /// kind before the reference reports their contact, if this one's reach is the smaller, m:
+    /// Bullet's contact-breaking threshold, `breaking_threshold_factor` times the link's
+    /// angular motion disc (the distance from its centre of mass to the centre of its bounding
+    /// box, plus that box's half diagonal). Bullet boxes the hull grown by the margin twice
+    /// (once by the hull, once by its box) in the mesh frame, turns that box into the principal
+    /// axes of inertia, boxes it again and grows it by the compound shape's margin.
+    fn reach(&self, kind: usize, settings: &SimSettings) -> Real {
+        let hull = &self.links[kind];
+        let margin = settings.hull_margin as f64;
+        let grown = hull
+            .half_extents
+            .to_array()
+            .map(|e| e as f64 + 2.0 * margin);
+        let mut half_diagonal = 0.0;
+        for row in 0..3 {
+            let extent: f64 = (0..3).map(|a| hull.axes[(a, row)].abs() * grown[a]).sum();
+            half_diagonal += (extent + margin).powi(2);
+        }
+        let centre = hull.centre.to_array();
+        let offset: f64 = (0..3)
+            .map(|a| (centre[a] as f64 - hull.com[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        (settings.breaking_threshold_factor * (offset + half_diagonal.sqrt())) as Real
     }
 }
 
@@ -126,13 +139,14 @@ impl HullWatch {
     pub fn new(hulls: Arc<Hulls>, parts: &[Part], settings: &SimSettings) -> HullWatch {
         let links: Vec<(Part, usize)> = parts.iter().map(|&p| (p, Hulls::kind(p))).collect();
         let margin = settings.hull_margin;
+        let reach: Vec<Real> = (0..KINDS.len()).map(|k| hulls.reach(k, settings)).collect();
         let mut pairs = Vec::new();
         for (i, &(a, ka)) in links.iter().enumerate() {
             for (j, &(b, kb)) in links.iter().enumerate().skip(i + 1) {
                 if watched(a, b) {
                     pairs.push(WatchedPair {
                         links: (i, j),
-                        touching: 2.0 * margin + hulls.reach[ka].min(hulls.reach[kb]),
+                        touching: 2.0 * margin + reach[ka].min(reach[kb]),
                     });
                 }
             }
@@ -141,7 +155,7 @@ impl HullWatch {
             .iter()
             .enumerate()
             .filter(|(_, (part, _))| !is_tibia(*part))
-            .map(|(i, &(_, k))| (i, margin + hulls.reach[k]))
+            .map(|(i, &(_, k))| (i, margin + reach[k]))
             .collect();
         HullWatch {
             boxes: Vec::with_capacity(links.len()),
@@ -161,14 +175,12 @@ impl HullWatch {
         self.boxes
             .extend(self.links.iter().zip(poses).map(|(&(_, k), pose)| {
                 let hull = &hulls.links[k];
-                let centre = Vector::from(hull.centre.map(|c| c as Real));
-                let half = hull.half_extents.map(|e| e as Real);
                 let extent = [Vector::X, Vector::Y, Vector::Z]
                     .iter()
-                    .zip(half)
+                    .zip(hull.half_extents.to_array())
                     .map(|(axis, e)| pose.transform_vector(*axis).abs() * e)
                     .fold(Vector::ZERO, |sum, v| sum + v);
-                (pose.transform_point(centre), extent)
+                (pose.transform_point(hull.centre), extent)
             }));
         for &(i, height) in &self.ground {
             let (centre, extent) = self.boxes[i];
@@ -223,34 +235,9 @@ fn watched(a: Part, b: Part) -> bool {
     }
 }
 
-/// Bullet's contact-breaking threshold of a link: `breaking_threshold_factor` times the
-/// link's angular motion disc, the distance from its centre of mass to the centre of its
-/// bounding box plus that box's half diagonal. Bullet boxes the hull (grown by the margin twice,
-/// once by the hull and once by its box) in the mesh frame, turns that box into the principal
-/// axes of inertia, boxes it again and grows it by the compound shape's margin.
-fn reach(hull: &LinkHull, link: &LinkSpec, settings: &SimSettings) -> f64 {
-    let [ixx, ixy, ixz, iyy, iyz, izz] = link.inertia;
-    let inertia = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-    let axes = inertia.symmetric_eigen().eigenvectors;
-    let margin = settings.hull_margin as f64;
-    let grown = hull.half_extents.map(|e| e + 2.0 * margin);
-    let mut half_diagonal = 0.0;
-    for row in 0..3 {
-        let extent: f64 = (0..3).map(|a| axes[(a, row)].abs() * grown[a]).sum::<f64>() + margin;
-        half_diagonal += extent * extent;
-    }
-    let offset: f64 = (0..3)
-        .map(|a| (hull.centre[a] - link.com[a]).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    settings.breaking_threshold_factor * (offset + half_diagonal.sqrt())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hexapod::robot::JointKind;
-    use crate::sim::Part;
 
     #[test]
     fn each_links_reach_is_the_threshold_the_reference_reports_contacts_at() {
@@ -259,9 +246,9 @@ mod tests {
         // (tools/reference/contact_thresholds.py): coxa 1.7932 mm, femur 1.6821, tibia 2.5940.
         // The body's is larger than the tibia's (a body-tibia pair was once seen at 2.5940 mm).
         let model = RobotModel::embedded().unwrap();
-        let hulls = Hulls::new(&model, &SimSettings::default());
+        let hulls = Hulls::new(&model);
         let leg = |link| Part::Leg { leg: 1, link };
-        let mm = |part| hulls.reach(part) as f64 * 1000.0;
+        let mm = |part| hulls.reach(Hulls::kind(part), &SimSettings::default()) as f64 * 1000.0;
         for (part, expected) in [
             (leg(JointKind::Coxa), 1.7932),
             (leg(JointKind::Femur), 1.6821),
@@ -276,11 +263,6 @@ mod tests {
         }
         assert!(mm(Part::Base) > mm(leg(JointKind::Tibia)));
     }
-}
-
-#[cfg(test)]
-mod watch_tests {
-    use super::*;
 
     #[test]
     fn the_watched_pairs_are_those_spec_1_5_lets_collide() {
@@ -298,7 +280,7 @@ mod watch_tests {
         }
         let model = RobotModel::embedded().unwrap();
         let settings = SimSettings::default();
-        let watch = HullWatch::new(Arc::new(Hulls::new(&model, &settings)), &parts, &settings);
+        let watch = HullWatch::new(Arc::new(Hulls::new(&model)), &parts, &settings);
         // 6 body-tibia, 6 coxa-tibia, 9 pairs for each of the 15 pairs of legs.
         assert_eq!(watch.pairs.len(), 6 + 6 + 15 * 9);
         assert_eq!(watch.ground.len(), 1 + 6 * 2);

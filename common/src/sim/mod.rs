@@ -174,7 +174,7 @@ impl Simulator {
     pub fn new(settings: SimSettings) -> Result<Simulator, ModelError> {
         let model = RobotModel::embedded()?;
         let controller = GaitController::new(&model);
-        let hulls = Arc::new(Hulls::new(&model, &settings));
+        let hulls = Arc::new(Hulls::new(&model));
         Ok(Simulator {
             model,
             controller,

@@ -81,6 +81,15 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> io::Result<()> {
     file.commit()
 }
 
+/// Writes `bytes` atomically to `target`, or to standard output without one: what a command
+/// with an optional `--out` does with its result.
+pub fn write_or_print(target: Option<&Path>, bytes: &[u8]) -> io::Result<()> {
+    match target {
+        Some(path) => write_atomic(path, bytes),
+        None => io::stdout().lock().write_all(bytes),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

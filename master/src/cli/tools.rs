@@ -10,7 +10,7 @@ use gaitmap_common::qd::archive::{MapFile, TextMap};
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids, CvtParams};
 use gaitmap_common::qd::quality;
 use gaitmap_common::qd::variation::Variation;
-use gaitmap_common::util::files::write_atomic;
+use gaitmap_common::util::files;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
@@ -165,14 +165,10 @@ pub(super) fn cvt(args: &CvtArgs) -> Result<()> {
 
 /// Writes `text` to `output`, or to standard output without one.
 fn write_or_print(output: &Option<PathBuf>, text: &str) -> Result<()> {
-    match output {
-        Some(path) => write_atomic(path, text.as_bytes())
-            .with_context(|| format!("cannot write {}", path.display())),
-        None => {
-            print!("{text}");
-            Ok(())
-        }
-    }
+    files::write_or_print(output.as_deref(), text.as_bytes()).with_context(|| match output {
+        Some(path) => format!("cannot write {}", path.display()),
+        None => "cannot write to standard output".into(),
+    })
 }
 
 pub(super) fn quality(args: &QualityArgs) -> Result<()> {
