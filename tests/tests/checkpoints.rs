@@ -165,11 +165,21 @@ fn sigterm_checkpoints_and_exits_0_and_resume_finishes_the_run() {
         .expect("the master stops after SIGTERM");
     assert!(status.success(), "SIGTERM must exit 0");
     let log = std::fs::read_to_string(dir.join("interrupted.log")).unwrap();
-    assert!(log.contains("interrupted: wrote"), "{log}");
+    let archive = log
+        .split("interrupted: the map so far is ")
+        .nth(1)
+        .and_then(|rest| rest.split(';').next())
+        .unwrap_or_else(|| panic!("the stop names the map so far: {log}"));
     assert!(
         log_lines(&out) < GENERATIONS,
         "the run ended before SIGTERM arrived"
     );
+    // The map left at the stop holds what the last logged generation counted.
+    let logged = std::fs::read_to_string(out.join("log.dat")).unwrap();
+    let last = logged.lines().last().expect("a generation was logged");
+    let size: usize = last.split_whitespace().nth(1).unwrap().parse().unwrap();
+    let elites = std::fs::read_to_string(archive).unwrap().lines().count();
+    assert_eq!(elites, size, "{archive} against {last}");
     let resumed = resume(&out);
     assert!(
         resumed.status.success(),

@@ -126,7 +126,10 @@ fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
         );
     }
     let master_log = std::fs::read_to_string(logs.join(format!("{job}-task0.log"))).unwrap();
-    assert!(master_log.contains("interrupted: wrote"), "{master_log}");
+    assert!(
+        master_log.contains("interrupted: the map so far is"),
+        "{master_log}"
+    );
     for file in ["archive_300000.dat", "log.dat"] {
         assert_eq!(
             std::fs::read(run.join(file)).unwrap(),

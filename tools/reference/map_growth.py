@@ -6,8 +6,9 @@ niches each of the first offspring batches adds, for gaitmap runs beside the pap
     python3 tools/reference/map_growth.py report runs/growth/paper-20k-seed*
 
 `run` builds each map with `gaitmap-master run` until the given number of offspring batches
-after the random phase are in its log.dat, then stops it with SIGTERM (it writes a checkpoint
-and exits). `report` reads run directories' log.dat and prints each figure beside the range and
+after the random phase are in its log.dat, then stops it with SIGTERM (it writes the map so far
+and a checkpoint, and exits); run again with more batches, it resumes. Each session's wall time
+is appended to the run directory's sessions.tsv. `report` reads run directories' log.dat and prints each figure beside the range and
 median of the paper's logs of the same size (../shared/paper/map_logs.tsv), with a verdict.
 """
 
@@ -73,13 +74,28 @@ def run(args):
                 continue
             command = [master, "resume", out]
         started = time.time()
+        before = run_log(out)[-1][0] if os.path.exists(log) and run_log(out) else 0
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         while process.poll() is None:
             time.sleep(2)
             if os.path.exists(log) and growth(run_log(out), niches, args.batches):
                 process.send_signal(signal.SIGTERM)
                 process.wait()
-        print(f"{out}: {time.time() - started:.0f} s", flush=True)
+        seconds = time.time() - started
+        record_session(out, started, seconds, before, run_log(out)[-1][0], command)
+        print(f"{out}: {seconds:.0f} s", flush=True)
+
+
+def record_session(out, started, seconds, before, after, command):
+    """Appends one session of a map's building to its sessions.tsv (what it cost, for the
+    reproduction's cost table)."""
+    path = os.path.join(out, "sessions.tsv")
+    new = not os.path.exists(path)
+    with open(path, "a") as f:
+        if new:
+            f.write("# started (UTC)\twall seconds\tevaluations before\tafter\tcommand\n")
+        when = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started))
+        f.write(f"{when}\t{seconds:.0f}\t{before}\t{after}\t{' '.join(command)}\n")
 
 
 def verdict(value, values):

@@ -186,9 +186,13 @@ pub(super) fn resume(args: &ResumeArgs, stop: &AtomicBool) -> Result<()> {
 
 fn report(outcome: Outcome, dir: &Path, config: &RunConfig) {
     let summary = match outcome {
-        Outcome::Interrupted(checkpoint) => {
+        Outcome::Interrupted {
+            archive,
+            checkpoint,
+        } => {
             println!(
-                "interrupted: wrote {}; continue with `gaitmap-master resume {}`",
+                "interrupted: the map so far is {}; continue from {} with `gaitmap-master resume {}`",
+                archive.display(),
                 checkpoint.display(),
                 dir.display()
             );

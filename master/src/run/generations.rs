@@ -43,8 +43,13 @@ pub const CHUNK_SIZE: usize = 10;
 pub enum Outcome {
     /// The budget is spent; the summary was written.
     Finished(Summary),
-    /// Stopped by a signal after writing this checkpoint.
-    Interrupted(PathBuf),
+    /// Stopped by a signal after writing the map so far (the archive) and a checkpoint.
+    Interrupted {
+        /// The archive of every generation inserted before the stop.
+        archive: PathBuf,
+        /// The checkpoint a resume continues from.
+        checkpoint: PathBuf,
+    },
 }
 
 /// Where a run starts from: a fresh engine or a checkpoint's.
@@ -134,7 +139,7 @@ pub(super) fn drive(
         checkpoint_every: workers.checkpoint_every,
         stop,
     };
-    let outcome: Result<Option<PathBuf>> = std::thread::scope(|scope| {
+    let outcome: Result<Option<(PathBuf, PathBuf)>> = std::thread::scope(|scope| {
         for i in 0..workers.local {
             let (coordinator, evaluator, centroids) = (&coordinator, &evaluator, &centroids);
             scope.spawn(move || {
@@ -152,8 +157,11 @@ pub(super) fn drive(
         result
     });
     progress.finish();
-    if let Some(path) = outcome? {
-        return Ok(Outcome::Interrupted(path));
+    if let Some((archive, checkpoint)) = outcome? {
+        return Ok(Outcome::Interrupted {
+            archive,
+            checkpoint,
+        });
     }
     if let Some(server) = server {
         server.shutdown_after(coordinator.lease_time.min(Duration::from_secs(2)));
@@ -200,8 +208,8 @@ struct Loop<'a> {
 
 impl Loop<'_> {
     /// Breeds, waits and inserts until the budget is spent (None) or a stop is requested (the
-    /// checkpoint written then).
-    fn run(&mut self) -> Result<Option<PathBuf>> {
+    /// archive and the checkpoint written then).
+    fn run(&mut self) -> Result<Option<(PathBuf, PathBuf)>> {
         let depth = self.config.scheduling.depth();
         let total_generations = self.config.engine.total_generations();
         let stopping = || self.stop.load(Ordering::SeqCst);
@@ -221,10 +229,10 @@ impl Loop<'_> {
                 return Ok(None);
             }
             if stopping() {
-                return self.save(&self.map.read()).map(Some);
+                return self.stop_here().map(Some);
             }
             let Some((genomes, results)) = self.coordinator.next_complete(&stopping) else {
-                return self.save(&self.map.read()).map(Some);
+                return self.stop_here().map(Some);
             };
             inserted = Some(self.map.write().insert(&genomes, &results));
         }
@@ -262,6 +270,14 @@ impl Loop<'_> {
             self.coordinator
                 .dispatch(engine.generation() + in_flight, genomes);
         }
+    }
+
+    /// Leaves the map so far (a researcher who stops a run has it, as after a finished one)
+    /// and a checkpoint to continue from.
+    fn stop_here(&self) -> Result<(PathBuf, PathBuf)> {
+        let engine = self.map.read();
+        let archive = self.run_dir.dump(engine.archive(), engine.evaluations())?;
+        Ok((archive, self.save(&engine)?))
     }
 
     /// A checkpoint of `engine` and the generations in flight.

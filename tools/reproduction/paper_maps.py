@@ -1,0 +1,272 @@
+#!/usr/bin/env python3
+"""Part A of REPRODUCTION.md: gaitmap's maps of the paper's own sizes (the paper-20k and
+paper-40k presets, unchanged) beside the paper's published map-building logs.
+
+    python3 tools/reproduction/paper_maps.py collect RUN_DIR... --commit C [--into DIR]
+    python3 tools/reproduction/paper_maps.py report [DIR] [--figures DIR]
+
+`collect` copies what a map leaves that the report needs into the committed data folder
+(default reproduction/paper-maps): config.toml, log.dat, the newest archive (gzipped), the
+sessions that built it (sessions.tsv, with their wall seconds), and map.json (the commit that
+built it, its size and seed). It does not copy checkpoints or centroids (the preset regenerates
+them). `report` prints the Markdown tables of Part A from that folder alone (the paper's logs
+are copied into it as paper_logs.tsv) and writes one SVG figure per map size. Standard library
+only.
+"""
+
+import argparse
+import gzip
+import json
+import math
+import os
+import shutil
+import statistics
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+DATA = os.path.join(ROOT, "reproduction", "paper-maps")
+PAPER_LOGS = os.path.normpath(os.path.join(ROOT, "..", "shared", "paper", "map_logs.tsv"))
+BATCH = 2390
+# Evaluation counts at which every map is compared (multiples of the batch), per size.
+AT_EVALUATIONS = {20000: [119500, 239000, 358500, 478000], 40000: [239000, 478000, 717000, 956000]}
+AFTER_BATCHES = [0, 1, 2, 5, 10]
+SECONDS_PER_5S = 5.0
+
+
+def read_log(path):
+    """(evaluations, filled niches, max m/s, mean m/s) per batch of a log.dat."""
+    rows = []
+    with open(path) as f:
+        for line in f:
+            fields = line.split()
+            if fields:
+                rows.append((int(fields[0]), int(fields[1]),
+                             float(fields[2]) / SECONDS_PER_5S, float(fields[3]) / SECONDS_PER_5S))
+    return rows
+
+
+def read_paper_logs(path):
+    """{size: {log number: rows}} of the paper's logs, rows as read_log's (a -1 max or mean,
+    before any genome completed, becomes None)."""
+    logs = {}
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or line.startswith("size"):
+                continue
+            size, log, evals, filled, top, avg = line.rstrip("\n").split("\t")
+            speed = lambda v: None if float(v) == -1 else float(v) / SECONDS_PER_5S
+            logs.setdefault(int(size), {}).setdefault(int(log), []).append(
+                (int(evals), int(filled), speed(top), speed(avg)))
+    return {size: {log: sorted(rows) for log, rows in by_log.items()} for size, by_log in logs.items()}
+
+
+def random_phase_end(rows, niches):
+    """The index of the first batch with more than 1 % of the niches filled, or None."""
+    return next((i for i, row in enumerate(rows) if row[1] > 0.01 * niches), None)
+
+
+def at_evaluations(rows, evaluations):
+    return next((row for row in rows if row[0] == evaluations), None)
+
+
+def after_batches(rows, niches, batches):
+    end = random_phase_end(rows, niches)
+    if end is None or end + batches >= len(rows):
+        return None
+    return rows[end + batches]
+
+
+def verdict(value, values, digits):
+    """"inside" the range of `values`, or by how much outside it."""
+    low, high = min(values), max(values)
+    if low <= value <= high:
+        return "inside"
+    return f"{value - (high if value > high else low):+,.{digits}f} outside"
+
+
+def cell(value, values, digits):
+    if value is None:
+        return "-"
+    return f"{value:,.{digits}f} ({verdict(value, values, digits)})"
+
+
+def measure_rows(name, pick_row, paper, ours, columns):
+    """Table lines for one comparison point: each column (filled, max, mean) of the row that
+    `pick_row` picks from each log."""
+    lines = []
+    for column, label, digits in columns:
+        values = [r[column] for r in (pick_row(rows) for rows in paper) if r and r[column] is not None]
+        if not values:
+            continue
+        cells = []
+        for rows in ours:
+            r = pick_row(rows)
+            cells.append(cell(r[column] if r else None, values, digits))
+        lo, hi = min(values), max(values)
+        fmt = (lambda v: f"{v:,.0f}") if digits == 0 else (lambda v: f"{v:.{digits}f}")
+        lines.append(f"| {name}: {label} | {fmt(statistics.median(values))} [{fmt(lo)}-{fmt(hi)}] | "
+                     + " | ".join(cells) + " |")
+    return lines
+
+
+def report(args):
+    data = args.data
+    paper = read_paper_logs(os.path.join(data, "paper_logs.tsv"))
+    maps = sorted(d for d in os.listdir(data) if os.path.exists(os.path.join(data, d, "map.json")))
+    by_size = {}
+    for name in maps:
+        with open(os.path.join(data, name, "map.json")) as f:
+            meta = json.load(f)
+        meta["rows"] = read_log(os.path.join(data, name, "log.dat"))
+        meta["name"] = name
+        by_size.setdefault(meta["niches"], []).append(meta)
+    columns = [(1, "filled niches", 0), (2, "max m/s", 3), (3, "mean m/s", 3)]
+    for niches, ours in sorted(by_size.items()):
+        logs = list(paper[niches].values())
+        print(f"\n### {niches:,} niches: {len(ours)} gaitmap maps beside the paper's {len(logs)} logs\n")
+        print("| measure | the paper: median [range] | " + " | ".join(m["name"] for m in ours) + " |")
+        print("|---|---|" + "---|" * len(ours))
+        ends = [r[random_phase_end(r, niches)][0] for r in logs]
+        print(f"| random phase ends (evaluations) | {statistics.median(ends):,.0f} [{min(ends):,}-{max(ends):,}] | "
+              + " | ".join(cell(m["rows"][random_phase_end(m["rows"], niches)][0], ends, 0) for m in ours) + " |")
+        ours_rows = [m["rows"] for m in ours]
+        for evaluations in AT_EVALUATIONS[niches]:
+            pick = lambda rows, e=evaluations: at_evaluations(rows, e)
+            for line in measure_rows(f"at {evaluations:,} evaluations", pick, logs, ours_rows, columns):
+                print(line)
+        for batches in AFTER_BATCHES:
+            pick = lambda rows, b=batches: after_batches(rows, niches, b)
+            name = f"{batches} offspring batch{'' if batches == 1 else 'es'} after the random phase"
+            for line in measure_rows(name, pick,
+                                     logs, ours_rows, columns):
+                print(line)
+        print()
+        for m in ours:
+            print(f"* {m['name']}: built by commit {m['commit']}, {m['rows'][-1][0]:,} evaluations, "
+                  f"{m['wall_seconds']:,.0f} s on {m['cores']} cores "
+                  f"({m['cores'] * m['wall_seconds'] / m['rows'][-1][0] * 1000:.2f} core-ms per evaluation)")
+        if args.figures:
+            path = os.path.join(args.figures, f"paper-maps-{niches // 1000}k.svg")
+            figure(path, niches, logs, ours)
+            print(f"\n![{niches:,} niches]({os.path.relpath(path, ROOT)})")
+
+
+def figure(path, niches, logs, ours):
+    """Three panels: filled niches against evaluations (log scale, the random phase shows),
+    filled niches against offspring batches after the random phase, and the best gait against
+    evaluations; the paper's range as a grey band, its median as a black line, each gaitmap
+    map as a coloured line."""
+    end = max(m["rows"][-1][0] for m in ours)
+    batches = max(len(m["rows"]) - random_phase_end(m["rows"], niches) - 1 for m in ours)
+
+    def by_evaluations(column):
+        return lambda rows: [(r[0], r[column]) for r in rows if r[0] <= end and r[column] is not None]
+
+    def after_phase(rows):
+        start = random_phase_end(rows, niches)
+        return [(b, rows[start + b][1]) for b in range(batches + 1) if start + b < len(rows)]
+
+    panels = [("filled niches", by_evaluations(1), "evaluations", True),
+              ("filled niches", after_phase, "offspring batches after the random phase", False),
+              ("best gait, m/s", by_evaluations(2), "evaluations", False)]
+    width, height, left, pad = 400, 300, 58, 40
+    colours = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"]
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{len(panels) * width}" height="{height}" '
+             f'font-family="sans-serif" font-size="12">', '<rect width="100%" height="100%" fill="white"/>']
+    for p, (label, series, xlabel, log_scale) in enumerate(panels):
+        x0 = p * width
+        paper_at = {}
+        for rows in logs:
+            for x, y in series(rows):
+                paper_at.setdefault(x, []).append(y)
+        ours_series = [series(m["rows"]) for m in ours]
+        xs = sorted(paper_at)
+        ys = [y for v in paper_at.values() for y in v] + [y for line in ours_series for _, y in line]
+        low, high = (max(1, min(ys)), max(ys)) if log_scale else (min(0.0, min(ys)), max(ys))
+        scale = (lambda v: math.log10(max(v, low))) if log_scale else (lambda v: v)
+        right = max(xs[-1], max(line[-1][0] for line in ours_series))
+        sx = lambda x: x0 + left + (width - left - 15) * x / right
+        sy = lambda v: height - pad - (height - 2 * pad) * (scale(v) - scale(low)) / (scale(high) - scale(low))
+        band = [f"{sx(x):.1f},{sy(max(paper_at[x])):.1f}" for x in xs]
+        band += [f"{sx(x):.1f},{sy(min(paper_at[x])):.1f}" for x in reversed(xs)]
+        parts.append(f'<polygon points="{" ".join(band)}" fill="#bbbbbb" opacity="0.6"/>')
+        median = [f"{sx(x):.1f},{sy(statistics.median(paper_at[x])):.1f}" for x in xs]
+        parts.append(f'<polyline points="{" ".join(median)}" fill="none" stroke="black" stroke-width="1.5"/>')
+        for line, colour in zip(ours_series, colours):
+            points = [f"{sx(x):.1f},{sy(y):.1f}" for x, y in line]
+            parts.append(f'<polyline points="{" ".join(points)}" fill="none" stroke="{colour}" stroke-width="1"/>')
+        parts.append(f'<line x1="{sx(0)}" y1="{sy(low)}" x2="{sx(right)}" y2="{sy(low)}" stroke="black"/>')
+        parts.append(f'<line x1="{sx(0)}" y1="{sy(low)}" x2="{sx(0)}" y2="{sy(high)}" stroke="black"/>')
+        for k in range(5):
+            x = right * k / 4
+            text = f"{x / 1e6:.2f} M" if xlabel == "evaluations" else f"{x:.0f}"
+            parts.append(f'<text x="{sx(x):.1f}" y="{height - pad + 15}" text-anchor="middle">{text}</text>')
+            v = 10 ** (scale(low) + (scale(high) - scale(low)) * k / 4) if log_scale else low + (high - low) * k / 4
+            text = f"{v:,.0f}" if log_scale or label == "filled niches" else f"{v:.3f}"
+            parts.append(f'<text x="{sx(0) - 4:.1f}" y="{sy(v) + 4:.1f}" text-anchor="end">{text}</text>')
+        scale_note = " (log scale)" if log_scale else ""
+        parts.append(f'<text x="{x0 + width / 2}" y="18" text-anchor="middle">{niches:,} niches: {label}{scale_note}</text>')
+        parts.append(f'<text x="{x0 + width / 2}" y="{height - 8}" text-anchor="middle">{xlabel}</text>')
+    legend = ["the paper's logs: range (grey), median (black)"] + [m["name"] for m in ours]
+    for i, (text, colour) in enumerate(zip(legend, ["black"] + colours)):
+        parts.append(f'<text x="{width + left + 8}" y="{40 + 14 * i}" fill="{colour}">{text}</text>')
+    parts.append("</svg>")
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\n".join(parts) + "\n")
+    os.replace(tmp, path)
+
+
+def collect(args):
+    os.makedirs(args.into, exist_ok=True)
+    shutil.copyfile(args.paper_logs, os.path.join(args.into, "paper_logs.tsv"))
+    for run in args.runs:
+        name = os.path.basename(os.path.normpath(run))
+        out = os.path.join(args.into, name)
+        os.makedirs(out, exist_ok=True)
+        for file in ["config.toml", "log.dat", "sessions.tsv"]:
+            shutil.copyfile(os.path.join(run, file), os.path.join(out, file))
+        archives = sorted((f for f in os.listdir(run) if f.startswith("archive_") and f.endswith(".dat")),
+                          key=lambda f: int(f[len("archive_"):-len(".dat")]))
+        if not archives:
+            sys.exit(f"{run} has no archive: stop the run with SIGTERM (it leaves its map) first")
+        for old in os.listdir(out):
+            if old.startswith("archive_"):
+                os.remove(os.path.join(out, old))
+        with open(os.path.join(run, archives[-1]), "rb") as src, \
+                gzip.open(os.path.join(out, archives[-1] + ".gz"), "wb") as dst:
+            shutil.copyfileobj(src, dst)
+        with open(os.path.join(run, "config.toml")) as f:
+            config = dict(line.split(" = ", 1) for line in f if " = " in line)
+        seconds = 0.0
+        with open(os.path.join(run, "sessions.tsv")) as f:
+            for line in f:
+                if line.strip() and not line.startswith("#"):
+                    seconds += float(line.split("\t")[1])
+        meta = {"commit": args.commit, "niches": int(config["niches"]), "seed": int(config["seed"]),
+                "archive": archives[-1] + ".gz", "wall_seconds": seconds, "cores": args.cores}
+        with open(os.path.join(out, "map.json"), "w") as f:
+            json.dump(meta, f, indent=1)
+            f.write("\n")
+        print(f"{out}: {archives[-1]}, {seconds:.0f} s")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("collect", help="copy finished maps into the committed data folder")
+    c.add_argument("runs", nargs="+")
+    c.add_argument("--commit", required=True, help="the commit whose binaries built the maps")
+    c.add_argument("--cores", type=int, default=os.cpu_count())
+    c.add_argument("--into", default=DATA)
+    c.add_argument("--paper-logs", default=PAPER_LOGS)
+    r = sub.add_parser("report", help="the tables and figures of Part A")
+    r.add_argument("data", nargs="?", default=DATA)
+    r.add_argument("--figures", default=os.path.join(ROOT, "docs", "reproduction"))
+    args = ap.parse_args()
+    {"collect": collect, "report": report}[args.command](args)
+
+
+if __name__ == "__main__":
+    main()
