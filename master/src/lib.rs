@@ -1,12 +1,14 @@
 //! gaitmap-master's library: everything the binary does, so that its `main` only parses the
 //! command line and calls in here. A run (`run`) drives the CVT-MAP-Elites engine and hands
 //! generations to the coordinator, which leases their chunks (`dispatch`) to in-process and
-//! remote workers; `net` puts the services on the network; `cli` is the command line.
+//! remote workers; `net` has the services on the network, `launch` puts them around a run;
+//! `cli` is the command line.
 
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod coordinator;
 pub mod dispatch;
+pub mod launch;
 pub mod net;
 pub mod run;

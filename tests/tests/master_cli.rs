@@ -53,43 +53,37 @@ fn check_run_dir(
 #[test]
 fn an_analytic_run_leaves_a_complete_run_directory() {
     let dir = scratch("rastrigin");
-    let out = master(&[
-        "run",
-        "--task",
-        "rastrigin",
-        "--niches",
-        "100",
-        "--budget",
-        "2000",
-        "--batch-size",
-        "100",
-        "--out",
-        dir.join("run").to_str().unwrap(),
-        "--cvt-cache",
-        dir.join("cache").to_str().unwrap(),
-    ]);
+    // A 100-niche Rastrigin run of `budget` evaluations into dir/`name`, with `extra` flags.
+    let run = |name: &str, budget: &str, extra: &[&str]| {
+        let (out, cache) = (dir.join(name), dir.join("cache"));
+        let mut args = vec!["run", "--task", "rastrigin", "--niches", "100", "--budget", budget];
+        args.extend_from_slice(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(["--cvt-cache", cache.to_str().unwrap()]);
+        master(&args)
+    };
+    let out = run("run", "2000", &["--batch-size", "100"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(
         text(&out.stdout).contains("2000 evaluations"),
         "{}",
         text(&out.stdout)
     );
+    // Without --http the live page is served on loopback, on a port the system chose.
+    assert!(
+        text(&out.stdout).contains("live map page: http://127.0.0.1:"),
+        "{}",
+        text(&out.stdout)
+    );
     check_run_dir(&dir.join("run"), 100, 6, 32, 20, 2000);
+    let quiet = run("quiet", "200", &["--no-http"]);
+    assert!(quiet.status.success(), "{}", text(&quiet.stderr));
+    assert!(!text(&quiet.stdout).contains("live map page"));
     // The quick preset dumps every 5000 evaluations: only the final dump exists here.
     assert!(dir.join("run/archive_2000.dat").exists());
 
     // The same directory is not overwritten.
-    let again = master(&[
-        "run",
-        "--task",
-        "rastrigin",
-        "--niches",
-        "100",
-        "--budget",
-        "2000",
-        "--out",
-        dir.join("run").to_str().unwrap(),
-    ]);
+    let again = run("run", "2000", &[]);
     assert!(!again.status.success());
     assert!(
         text(&again.stderr).contains("already holds a run"),
@@ -118,6 +112,12 @@ fn a_short_simulated_map_builds_from_one_command() {
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     check_run_dir(&dir.join("run"), 40, 6, 32, 6, 3000);
+    // The closing lines put the best gait beside the tripod's speed.
+    assert!(
+        text(&out.stdout).contains("the paper's hand-made tripod walks 0.283 m/s"),
+        "{}",
+        text(&out.stdout)
+    );
 }
 
 #[test]

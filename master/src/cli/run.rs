@@ -3,10 +3,12 @@
 
 use super::access::AccessArgs;
 use crate::run::config::{Preset, RunConfig, Scheduling, Task};
-use crate::run::{Outcome, Workers};
+use crate::launch::{launch, Services};
+use crate::run::{LoopSettings, Outcome};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use gaitmap_common::qd::cvt::reference_file_name;
+use gaitmap_common::sim::reference::TRIPOD_SPEED;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -66,9 +68,12 @@ pub struct WorkerArgs {
     #[arg(long)]
     listen: Option<std::net::SocketAddr>,
     /// Serve the live map page (/), /metrics (Prometheus) and /status (JSON) over HTTP here,
-    /// e.g. 127.0.0.1:9090.
-    #[arg(long)]
+    /// e.g. 0.0.0.0:9090 [default: loopback, a free port, printed at the start].
+    #[arg(long, conflicts_with = "no_http")]
     http: Option<std::net::SocketAddr>,
+    /// Serve no HTTP at all.
+    #[arg(long)]
+    no_http: bool,
     /// In-process worker threads (default: all cores without --listen, none with it).
     #[arg(long)]
     local_workers: Option<usize>,
@@ -84,7 +89,8 @@ pub struct WorkerArgs {
 }
 
 impl WorkerArgs {
-    fn workers(&self) -> Result<Workers> {
+    /// Who evaluates in-process, and how the loop saves.
+    fn loop_settings(&self) -> Result<LoopSettings> {
         let local = self.local_workers.unwrap_or(if self.listen.is_some() {
             0
         } else {
@@ -93,14 +99,23 @@ impl WorkerArgs {
         if local == 0 && self.listen.is_none() {
             anyhow::bail!("--local-workers 0 without --listen: nothing would evaluate the genomes");
         }
-        let access = self.access.load(self.listen)?;
-        Ok(Workers {
+        Ok(LoopSettings {
             local,
-            listen: self.listen,
-            http: self.http,
             lease_time: Duration::from_secs_f64(self.lease_seconds),
             checkpoint_every: Duration::from_secs_f64(self.checkpoint_seconds),
-            access,
+        })
+    }
+
+    /// What the run serves on the network.
+    fn services(&self) -> Result<Services> {
+        Ok(Services {
+            listen: self.listen,
+            http: match (self.http, self.no_http) {
+                (_, true) => None,
+                (Some(addr), false) => Some(addr),
+                (None, false) => Some(std::net::SocketAddr::from(([127, 0, 0, 1], 0))),
+            },
+            access: self.access.load(self.listen)?,
         })
     }
 }
@@ -165,22 +180,23 @@ pub(super) fn run(args: &RunArgs, stop: &AtomicBool) -> Result<()> {
         PathBuf::from("runs").join(format!("{stem}-seed{}", config.engine.seed))
     });
     let cache = args.cvt_cache.clone().unwrap_or_else(default_cache);
-    let outcome = crate::run::run(
+    let services = args.workers.services()?;
+    let prepared = crate::run::start(
         &config,
         &out,
         &cache,
         gaitmap_cli::threads(args.workers.threads),
-        args.workers.workers()?,
-        stop,
+        args.workers.loop_settings()?,
     )?;
-    report(outcome, &out, &config);
+    report(launch(prepared, &services, stop)?, &out, &config);
     Ok(())
 }
 
 pub(super) fn resume(args: &ResumeArgs, stop: &AtomicBool) -> Result<()> {
-    let config = RunConfig::load(&args.dir.join("config.toml"))?;
-    let outcome = crate::run::resume(&args.dir, args.workers.workers()?, stop)?;
-    report(outcome, &args.dir, &config);
+    let services = args.workers.services()?;
+    let prepared = crate::run::reopen(&args.dir, args.workers.loop_settings()?)?;
+    let config = prepared.config.clone();
+    report(launch(prepared, &services, stop)?, &args.dir, &config);
     Ok(())
 }
 
@@ -222,6 +238,13 @@ fn report(outcome: Outcome, dir: &Path, config: &RunConfig) {
         "  files: config.toml, {}, log.dat, archive_*.dat, checkpoint-*.bin, summary.json",
         reference_file_name(config.niches, config.descriptor_dim())
     );
+    if config.task == Task::Hexapod {
+        println!(
+            "  for scale: the paper's hand-made tripod walks {TRIPOD_SPEED:.3} m/s; its 20,000-niche \
+             maps reach 0.19 m/s (the median of its logs) 10 offspring batches after their random \
+             phase, and 0.50 m/s after 40 M evaluations"
+        );
+    }
 }
 
 /// `$XDG_CACHE_HOME/gaitmap`, else `~/.cache/gaitmap`.

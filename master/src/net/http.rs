@@ -312,8 +312,9 @@ async fn respond(
         .expect("a static response is valid"))
 }
 
-/// Serves the endpoints on `addr` from a thread of its own until the process exits.
-pub fn spawn(addr: SocketAddr, sources: Sources) -> Result<()> {
+/// Serves the endpoints on `addr` from a thread of its own until the process exits; returns
+/// the address bound (port 0 asks the system for a free one).
+pub fn spawn(addr: SocketAddr, sources: Sources) -> Result<SocketAddr> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -321,6 +322,9 @@ pub fn spawn(addr: SocketAddr, sources: Sources) -> Result<()> {
     let listener = runtime
         .block_on(tokio::net::TcpListener::bind(addr))
         .with_context(|| format!("cannot serve HTTP on {addr}: is the port taken?"))?;
+    let addr = listener
+        .local_addr()
+        .context("cannot read the HTTP address bound")?;
     let sources = Arc::new(sources);
     std::thread::spawn(move || {
         runtime.block_on(async move {
@@ -345,5 +349,5 @@ pub fn spawn(addr: SocketAddr, sources: Sources) -> Result<()> {
         });
     });
     tracing::info!(%addr, "serving the map page, /metrics and /status over HTTP");
-    Ok(())
+    Ok(addr)
 }

@@ -41,7 +41,7 @@ pub fn serve(
     let elites = archive.len();
     let map = Arc::new(LiveMap::new(MapElites::finished(archive), true));
     if let Some(http) = http {
-        http::spawn(
+        let http = http::spawn(
             http,
             http::Sources {
                 map: map.clone(),
@@ -54,6 +54,7 @@ pub fn serve(
                 token: access.token.clone(),
             },
         )?;
+        println!("map page: http://{http}/");
     }
     let _server = server::spawn(addr, None, access, map, String::new())?;
     println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");

@@ -1,39 +1,31 @@
 //! The generation loop of a run: keep the scheduling's number of generations in flight, take
 //! the oldest back when it is complete, insert it, log, dump and checkpoint; then the final
-//! dump and the summary. The services (gRPC for remote workers, HTTP for monitoring) and the
-//! in-process workers run beside it for as long as it runs.
+//! dump and the summary. The in-process workers run beside it; it knows no network: whoever
+//! starts a run puts the services around its map and coordinator (the launch module).
 
 use super::checkpoint;
-use super::config::{RunConfig, Task};
+use super::config::RunConfig;
 use super::directory::RunDir;
 use super::live::LiveMap;
 use super::progress::GenerationProgress;
 use super::summary::Summary;
 use crate::coordinator::{local_worker, Coordinator};
-use crate::net::auth::Access;
-use crate::net::evaluation::EvaluationService;
-use crate::net::{http, server};
 use anyhow::Result;
-use gaitmap_common::qd::engine::{Inserted, MapElites};
+use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// How the generations get evaluated and saved.
-pub struct Workers {
+/// How the loop evaluates and saves: in-process workers, leases, checkpoints.
+pub struct LoopSettings {
     /// Evaluation threads inside the master.
     pub local: usize,
-    /// Serve the evaluation service here for remote workers.
-    pub listen: Option<std::net::SocketAddr>,
-    /// Serve /metrics and /status here.
-    pub http: Option<std::net::SocketAddr>,
     /// How long a lease lasts without a heartbeat.
     pub lease_time: Duration,
     /// A checkpoint is written at the first generation boundary this long after the last one.
     pub checkpoint_every: Duration,
-    /// The token and TLS identity remote workers and clients meet.
-    pub access: Access,
 }
 
 /// Evaluations per chunk (the paper's scheme: 10 genomes per worker request).
@@ -62,136 +54,155 @@ pub(super) struct Start {
     pub(super) fingerprint: String,
 }
 
-/// Runs generations until the budget is spent or `stop` is raised.
-pub(super) fn drive(
-    config: &RunConfig,
-    start: Start,
-    workers: Workers,
-    stop: &AtomicBool,
+/// A run ready to go: its map and coordinator exist (services may be put around them) and the
+/// generations a checkpoint left in flight are out again.
+pub struct Prepared {
+    /// The run's config.
+    pub config: RunConfig,
+    run_dir: RunDir,
+    map: Arc<LiveMap>,
+    coordinator: Arc<Coordinator>,
+    evaluator: Box<dyn Evaluator + Send>,
+    fingerprint: String,
+    evaluations_at_start: u64,
+    settings: LoopSettings,
     started: Instant,
-) -> Result<Outcome> {
-    let Start {
-        mut run_dir,
-        engine,
-        in_flight,
-        fingerprint,
-    } = start;
-    let evaluations_at_start = engine.evaluations();
-    let centroids = engine.archive().centroids().clone();
-    let first_generation = engine.generation();
-    let map = Arc::new(LiveMap::new(engine, false));
-    let evaluator = config.task.evaluator(config.duration, 1)?;
-    let coordinator = Arc::new(Coordinator::new(
-        config.task.genome_len(),
-        config.task.descriptor_dim(),
-        CHUNK_SIZE,
-        workers.lease_time,
-        fingerprint.clone(),
-    ));
-    if let Some(addr) = workers.http {
-        http::spawn(
-            addr,
-            http::Sources {
-                map: map.clone(),
-                coordinator: Some(coordinator.clone()),
-                evaluations_at_start,
-                started: Instant::now(),
-                total_evaluations: config.engine.total_evaluations(),
-                scheduling: Some(config.scheduling),
-                duration: (config.task == Task::Hexapod).then_some(config.duration),
-                token: workers.access.token.clone(),
-            },
-        )?;
-    }
-    let server = match workers.listen {
-        Some(addr) => Some(server::spawn(
-            addr,
-            Some(EvaluationService {
-                coordinator: coordinator.clone(),
-                task: config.task,
-                duration: config.duration,
-                centroids: centroids.clone(),
-            }),
-            workers.access.clone(),
-            map.clone(),
-            config.to_toml(),
-        )?),
-        None => None,
-    };
-    if let Some(warning) = config.dump_warning() {
-        tracing::warn!("{warning}");
-    }
-    tracing::info!(dir = %run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = workers.local, listen = ?workers.listen, "map build running");
+}
 
-    let mut progress =
-        GenerationProgress::new(config.engine.total_evaluations(), evaluations_at_start);
-    // The generations a checkpoint left in flight go out first, under the numbers they had.
-    for (i, genomes) in in_flight.into_iter().enumerate() {
-        coordinator.dispatch(first_generation + i as u64, genomes);
+impl Prepared {
+    /// Builds the map and the coordinator of `start` and puts its in-flight generations out.
+    pub(super) fn new(
+        config: RunConfig,
+        start: Start,
+        settings: LoopSettings,
+        started: Instant,
+    ) -> Result<Prepared> {
+        let Start {
+            run_dir,
+            engine,
+            in_flight,
+            fingerprint,
+        } = start;
+        let evaluations_at_start = engine.evaluations();
+        let first_generation = engine.generation();
+        let map = Arc::new(LiveMap::new(engine, false));
+        let evaluator = config.task.evaluator(config.duration, 1)?;
+        let coordinator = Arc::new(Coordinator::new(
+            config.task.genome_len(),
+            config.task.descriptor_dim(),
+            CHUNK_SIZE,
+            settings.lease_time,
+            fingerprint.clone(),
+        ));
+        // The generations a checkpoint left in flight go out first, under the numbers they had.
+        for (i, genomes) in in_flight.into_iter().enumerate() {
+            coordinator.dispatch(first_generation + i as u64, genomes);
+        }
+        Ok(Prepared {
+            config,
+            run_dir,
+            map,
+            coordinator,
+            evaluator,
+            fingerprint,
+            evaluations_at_start,
+            settings,
+            started,
+        })
     }
-    let mut loop_state = Loop {
-        config,
-        run_dir: &mut run_dir,
-        map: &map,
-        coordinator: &coordinator,
-        fingerprint: &fingerprint,
-        progress: &mut progress,
-        checkpoint_every: workers.checkpoint_every,
-        stop,
-    };
-    let outcome: Result<Option<(PathBuf, PathBuf)>> = std::thread::scope(|scope| {
-        for i in 0..workers.local {
-            let (coordinator, evaluator, centroids) = (&coordinator, &evaluator, &centroids);
-            scope.spawn(move || {
-                local_worker(
-                    coordinator,
-                    evaluator.as_ref(),
-                    centroids,
-                    &format!("local-{i}"),
-                )
+
+    /// The map as it grows, for readers.
+    pub fn map(&self) -> &Arc<LiveMap> {
+        &self.map
+    }
+
+    /// The coordinator every worker leases from.
+    pub fn coordinator(&self) -> &Arc<Coordinator> {
+        &self.coordinator
+    }
+
+    /// The map's centroids.
+    pub fn centroids(&self) -> Arc<Centroids> {
+        self.map.read().archive().centroids().clone()
+    }
+
+    /// Evaluations done before this session.
+    pub fn evaluations_at_start(&self) -> u64 {
+        self.evaluations_at_start
+    }
+
+    /// Runs generations until the budget is spent or `stop` is raised.
+    pub fn drive(mut self, stop: &AtomicBool) -> Result<Outcome> {
+        let (map, coordinator, settings) = (&self.map, &self.coordinator, &self.settings);
+        let config = &self.config;
+        let centroids = map.read().archive().centroids().clone();
+        if let Some(warning) = config.dump_warning() {
+            tracing::warn!("{warning}");
+        }
+        tracing::info!(dir = %self.run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = settings.local, "map build running");
+        let mut progress =
+            GenerationProgress::new(config.engine.total_evaluations(), self.evaluations_at_start);
+        let mut loop_state = Loop {
+            config,
+            run_dir: &mut self.run_dir,
+            map,
+            coordinator,
+            fingerprint: &self.fingerprint,
+            progress: &mut progress,
+            checkpoint_every: settings.checkpoint_every,
+            stop,
+        };
+        let outcome: Result<Option<(PathBuf, PathBuf)>> = std::thread::scope(|scope| {
+            for i in 0..settings.local {
+                let (evaluator, centroids) = (&self.evaluator, &centroids);
+                scope.spawn(move || {
+                    local_worker(
+                        coordinator,
+                        evaluator.as_ref(),
+                        centroids,
+                        &format!("local-{i}"),
+                    )
+                });
+            }
+            let result = loop_state.run();
+            map.finish();
+            coordinator.finish();
+            result
+        });
+        progress.finish();
+        if let Some((archive, checkpoint)) = outcome? {
+            return Ok(Outcome::Interrupted {
+                archive,
+                checkpoint,
             });
         }
-        let result = loop_state.run();
-        map.finish();
-        coordinator.finish();
-        result
-    });
-    progress.finish();
-    if let Some((archive, checkpoint)) = outcome? {
-        return Ok(Outcome::Interrupted {
-            archive,
-            checkpoint,
-        });
+        let engine = map.read();
+        let final_dump = self.run_dir.dump(engine.archive(), engine.evaluations())?;
+        checkpoint::save(&self.run_dir, &engine, Vec::new(), &self.fingerprint)?;
+        let wall = self.started.elapsed().as_secs_f64();
+        let s = engine.archive().stats();
+        let summary = Summary {
+            evaluations: engine.evaluations(),
+            generations: engine.generation(),
+            niches: config.niches,
+            elites: s.size,
+            coverage: s.size as f64 / config.niches as f64,
+            max_performance: s.max,
+            mean_performance: s.mean,
+            qd_score: s.qd_score,
+            wall_seconds_this_session: wall,
+            evaluations_per_second: engine.evaluations() as f64 / wall,
+            local_workers: settings.local,
+            scheduling: config.scheduling,
+            rejected_results: coordinator.rejected(),
+            final_archive: final_dump
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        };
+        self.run_dir.summary(&summary)?;
+        Ok(Outcome::Finished(summary))
     }
-    if let Some(server) = server {
-        server.shutdown_after(coordinator.lease_time.min(Duration::from_secs(2)));
-    }
-    let engine = map.read();
-    let final_dump = run_dir.dump(engine.archive(), engine.evaluations())?;
-    checkpoint::save(&run_dir, &engine, Vec::new(), &fingerprint)?;
-    let wall = started.elapsed().as_secs_f64();
-    let s = engine.archive().stats();
-    let summary = Summary {
-        evaluations: engine.evaluations(),
-        generations: engine.generation(),
-        niches: config.niches,
-        elites: s.size,
-        coverage: s.size as f64 / config.niches as f64,
-        max_performance: s.max,
-        mean_performance: s.mean,
-        qd_score: s.qd_score,
-        wall_seconds_this_session: wall,
-        evaluations_per_second: engine.evaluations() as f64 / wall,
-        local_workers: workers.local,
-        scheduling: config.scheduling,
-        rejected_results: coordinator.rejected(),
-        final_archive: final_dump
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-    };
-    run_dir.summary(&summary)?;
-    Ok(Outcome::Finished(summary))
 }
 
 /// What the loop reads and writes while generations go round.
@@ -295,7 +306,7 @@ impl Loop<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::config::{Preset, Scheduling};
+    use super::super::config::{Preset, Scheduling, Task};
     use super::*;
 
     #[test]
@@ -309,26 +320,15 @@ mod tests {
         config.scheduling = Scheduling::Generational;
         config.engine.batch_size = 20;
         config.engine.budget = 60;
-        let workers = Workers {
+        let settings = LoopSettings {
             local: 1,
-            listen: None,
-            http: None,
             lease_time: Duration::from_secs(10),
             checkpoint_every: Duration::ZERO,
-            access: Access {
-                token: None,
-                tls: None,
-            },
         };
-        let outcome = super::super::run(
-            &config,
-            &dir.join("run"),
-            &dir.join("cvt"),
-            1,
-            workers,
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let outcome = super::super::start(&config, &dir.join("run"), &dir.join("cvt"), 1, settings)
+            .unwrap()
+            .drive(&AtomicBool::new(false))
+            .unwrap();
         assert!(matches!(outcome, Outcome::Finished(_)));
         // Three generations, a checkpoint after each one's log line: the one after the second
         // already holds the third, bred and sent out before the second was logged.

@@ -1,14 +1,14 @@
 //! A map-building run, start to finish: the CVT (from the cache or computed), the run
-//! directory, the engine, the workers that evaluate (in-process threads and/or remote gRPC
-//! workers, all through the coordinator), checkpoints, and the summary. `run` starts one,
-//! `resume` continues one from its newest good checkpoint.
+//! directory, the engine, the coordinator every worker evaluates through, checkpoints, and the
+//! summary. `start` prepares a fresh run, `reopen` one continued from its newest good
+//! checkpoint; `Prepared::drive` runs it. Nothing here knows the network.
 
 pub mod checkpoint;
 pub mod config;
 pub mod directory;
 mod generations;
 
-pub use generations::{Outcome, Workers, CHUNK_SIZE};
+pub use generations::{LoopSettings, Outcome, Prepared, CHUNK_SIZE};
 pub mod live;
 pub mod progress;
 pub mod summary;
@@ -22,7 +22,6 @@ use gaitmap_common::sim::{SimSettings, Simulator};
 use generations::Start;
 use progress::CvtReporter;
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -47,15 +46,14 @@ fn release_freed_memory() {
     }
 }
 
-/// Starts a fresh run of `config` in `dir`.
-pub fn run(
+/// Prepares a fresh run of `config` in `dir`.
+pub fn start(
     config: &RunConfig,
     dir: &Path,
     cache: &Path,
     threads: usize,
-    workers: Workers,
-    stop: &AtomicBool,
-) -> Result<Outcome> {
+    settings: LoopSettings,
+) -> Result<Prepared> {
     let started = Instant::now();
     let centroids = centroids(config, cache, threads)?;
     let run_dir = RunDir::create(dir, config, &centroids)?;
@@ -66,11 +64,11 @@ pub fn run(
         in_flight: Vec::new(),
         fingerprint: fingerprint()?,
     };
-    generations::drive(config, start, workers, stop, started)
+    Prepared::new(config.clone(), start, settings, started)
 }
 
-/// Continues the run in `dir` from its newest good checkpoint.
-pub fn resume(dir: &Path, workers: Workers, stop: &AtomicBool) -> Result<Outcome> {
+/// Prepares the run in `dir` to continue from its newest good checkpoint.
+pub fn reopen(dir: &Path, settings: LoopSettings) -> Result<Prepared> {
     let started = Instant::now();
     let config = RunConfig::load(&dir.join("config.toml"))?;
     let (checkpoint, path) = checkpoint::load_latest(dir)?;
@@ -107,7 +105,7 @@ pub fn resume(dir: &Path, workers: Workers, stop: &AtomicBool) -> Result<Outcome
         in_flight: checkpoint.in_flight,
         fingerprint,
     };
-    generations::drive(&config, start, workers, stop, started)
+    Prepared::new(config, start, settings, started)
 }
 
 /// The fingerprint every worker of this build reports.
