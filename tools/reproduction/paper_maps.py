@@ -6,7 +6,7 @@ paper-40k presets, unchanged) beside the paper's published map-building logs.
     python3 tools/reproduction/paper_maps.py report [DIR] [--figures DIR]
 
 `collect` copies what a map leaves that the report needs into the committed data folder
-(default reproduction/paper-maps): config.toml, log.dat, the newest archive (gzipped), the
+(default reproduction-data/paper-maps): config.toml, log.dat, the newest archive (gzipped), the
 sessions that built it (sessions.tsv, with their wall seconds), and map.json (the commit that
 built it, its size and seed). It does not copy checkpoints or centroids (the preset regenerates
 them). `report` prints the Markdown tables of Part A from that folder alone (the paper's logs
@@ -25,7 +25,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-DATA = os.path.join(ROOT, "reproduction", "paper-maps")
+DATA = os.path.join(ROOT, "reproduction-data", "paper-maps")
 PAPER_LOGS = os.path.normpath(os.path.join(ROOT, "..", "shared", "paper", "map_logs.tsv"))
 BATCH = 2390
 # Evaluation counts at which every map is compared (multiples of the batch), per size.
@@ -82,27 +82,33 @@ def verdict(value, values, digits):
     low, high = min(values), max(values)
     if low <= value <= high:
         return "inside"
-    return f"{value - (high if value > high else low):+,.{digits}f} outside"
+    margin = value - (high if value > high else low)
+    text = f"{margin:+,.{digits}f}"
+    return f"{text if float(text) else f'{margin:+.1e}'} outside"
 
 
 def cell(value, values, digits):
     if value is None:
         return "-"
-    return f"{value:,.{digits}f} ({verdict(value, values, digits)})"
+    # One digit more for a margin, so a near miss does not read as 0.
+    return f"{value:,.{digits}f} ({verdict(value, values, digits + (digits > 0))})"
 
 
-def measure_rows(name, pick_row, paper, ours, columns):
+def measure_rows(name, pick_row, paper, ours, columns, table_cells=None):
     """Table lines for one comparison point: each column (filled, max, mean) of the row that
-    `pick_row` picks from each log."""
+    `pick_row` picks from each log; each map's cells are also added to `table_cells` (a list
+    per map, in the order of `ours`)."""
     lines = []
     for column, label, digits in columns:
         values = [r[column] for r in (pick_row(rows) for rows in paper) if r and r[column] is not None]
         if not values:
             continue
         cells = []
-        for rows in ours:
+        for i, rows in enumerate(ours):
             r = pick_row(rows)
             cells.append(cell(r[column] if r else None, values, digits))
+            if table_cells is not None and r:
+                table_cells[i].append(cells[-1])
         lo, hi = min(values), max(values)
         fmt = (lambda v: f"{v:,.0f}") if digits == 0 else (lambda v: f"{v:.{digits}f}")
         lines.append(f"| {name}: {label} | {fmt(statistics.median(values))} [{fmt(lo)}-{fmt(hi)}] | "
@@ -119,6 +125,8 @@ def report(args):
         with open(os.path.join(data, name, "map.json")) as f:
             meta = json.load(f)
         meta["rows"] = read_log(os.path.join(data, name, "log.dat"))
+        with open(os.path.join(data, name, "sessions.tsv")) as f:
+            meta["sessions"] = [line.rstrip("\n") for line in f if line.strip() and not line.startswith("#")]
         meta["name"] = name
         by_size.setdefault(meta["niches"], []).append(meta)
     columns = [(1, "filled niches", 0), (2, "max m/s", 3), (3, "mean m/s", 3)]
@@ -128,28 +136,51 @@ def report(args):
         print("| measure | the paper: median [range] | " + " | ".join(m["name"] for m in ours) + " |")
         print("|---|---|" + "---|" * len(ours))
         ends = [r[random_phase_end(r, niches)][0] for r in logs]
-        print(f"| random phase ends (evaluations) | {statistics.median(ends):,.0f} [{min(ends):,}-{max(ends):,}] | "
-              + " | ".join(cell(m["rows"][random_phase_end(m["rows"], niches)][0], ends, 0) for m in ours) + " |")
         ours_rows = [m["rows"] for m in ours]
+        table_cells = {m["name"]: [] for m in ours}
+        end_cells = [cell(m["rows"][random_phase_end(m["rows"], niches)][0], ends, 0) for m in ours]
+        for m, c in zip(ours, end_cells):
+            table_cells[m["name"]].append(c)
+        print(f"| random phase ends (evaluations) | {statistics.median(ends):,.0f} [{min(ends):,}-{max(ends):,}] | "
+              + " | ".join(end_cells) + " |")
         for evaluations in AT_EVALUATIONS[niches]:
             pick = lambda rows, e=evaluations: at_evaluations(rows, e)
-            for line in measure_rows(f"at {evaluations:,} evaluations", pick, logs, ours_rows, columns):
+            for line in measure_rows(f"at {evaluations:,} evaluations", pick, logs, ours_rows, columns,
+                                     [table_cells[m["name"]] for m in ours]):
                 print(line)
         for batches in AFTER_BATCHES:
             pick = lambda rows, b=batches: after_batches(rows, niches, b)
             name = f"{batches} offspring batch{'' if batches == 1 else 'es'} after the random phase"
-            for line in measure_rows(name, pick,
-                                     logs, ours_rows, columns):
+            for line in measure_rows(name, pick, logs, ours_rows, columns,
+                                     [table_cells[m["name"]] for m in ours]):
                 print(line)
         print()
         for m in ours:
-            print(f"* {m['name']}: built by commit {m['commit']}, {m['rows'][-1][0]:,} evaluations, "
-                  f"{m['wall_seconds']:,.0f} s on {m['cores']} cores "
-                  f"({m['cores'] * m['wall_seconds'] / m['rows'][-1][0] * 1000:.2f} core-ms per evaluation)")
+            cells = table_cells[m["name"]]
+            inside = sum(c.endswith("(inside)") for c in cells)
+            print(f"* {m['name']}: {inside} of {len(cells)} figures inside the paper's range; "
+                  f"built by commit {m['commit']}; {m['rows'][-1][0]:,} evaluations in "
+                  f"{m['wall_seconds']:,.0f} s on {m['cores']} cores; {offspring_cost(m, niches)}")
         if args.figures:
             path = os.path.join(args.figures, f"paper-maps-{niches // 1000}k.svg")
             figure(path, niches, logs, ours)
             print(f"\n![{niches:,} niches]({os.path.relpath(path, ROOT)})")
+
+
+def offspring_cost(meta, niches):
+    """Core-seconds per evaluation in the sessions that evaluated only offspring (random
+    genomes cost almost nothing: most never reach the physics)."""
+    end = meta["rows"][random_phase_end(meta["rows"], niches)][0]
+    seconds = evaluations = 0
+    for line in meta["sessions"]:
+        started, wall, before, after = line.split("\t")[:4]
+        if int(before) >= end:
+            seconds += float(wall)
+            evaluations += int(after) - int(before)
+    if not evaluations:
+        return "no session of offspring alone to price them"
+    per = meta["cores"] * seconds / evaluations
+    return f"offspring {per:.3f} core-s each ({evaluations:,} in sessions of offspring alone)"
 
 
 def figure(path, niches, logs, ours):
