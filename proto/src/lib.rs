@@ -18,6 +18,16 @@ pub mod token;
 /// predates the field.
 pub const PROTOCOL_VERSION: u32 = 2;
 
+/// The largest evaluation-service message either side accepts, bytes (a lease of 64 chunks of
+/// 10 genomes is about 170 kB).
+pub const MAX_EVALUATION_MESSAGE_BYTES: usize = 4 * 1024 * 1024;
+
+/// The largest archive-service message a client accepts, bytes (a whole 40,000-niche map).
+pub const MAX_ARCHIVE_MESSAGE_BYTES: usize = 16 * 1024 * 1024;
+
+/// The most chunks one call may lease or submit; a worker never holds more.
+pub const MAX_CHUNKS_PER_CALL: u32 = 1024;
+
 use tonic::metadata::{Ascii, MetadataValue};
 use tonic::transport::{Certificate, ClientTlsConfig, Endpoint};
 
@@ -121,7 +131,7 @@ impl ClientAccess {
                 })?;
         Ok(
             archive_client::ArchiveClient::with_interceptor(channel, self.token.clone())
-                .max_decoding_message_size(16 * 1024 * 1024),
+                .max_decoding_message_size(MAX_ARCHIVE_MESSAGE_BYTES),
         )
     }
 }

@@ -60,7 +60,7 @@ async fn connect(url: &str, access: &pb::ClientAccess, give_up: Duration) -> Res
             Ok(channel) => {
                 return Ok(
                     EvaluationClient::with_interceptor(channel, access.token.clone())
-                        .max_decoding_message_size(4 * 1024 * 1024),
+                        .max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES),
                 )
             }
             Err(e) if start.elapsed() < give_up => {
@@ -172,7 +172,7 @@ struct InHand {
 const SECONDS_IN_HAND: f64 = 0.5;
 
 /// The most chunks a worker holds at once (the master's limit per lease).
-const MAX_IN_HAND: usize = 1024;
+const MAX_IN_HAND: usize = gaitmap_proto::MAX_CHUNKS_PER_CALL as usize;
 
 /// Chunks per second over the last few tenths of a second (an exponential moving average), so
 /// a worker that waited for the first generation, or whose chunks got cheaper, adapts at once.

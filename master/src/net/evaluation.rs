@@ -7,14 +7,12 @@ use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::Results;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_proto as pb;
+use gaitmap_proto::MAX_CHUNKS_PER_CALL;
 use std::sync::Arc;
 use tonic::{Request, Response, Status};
 
 /// How long a lease request waits for work before answering empty-handed.
 pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
-
-/// Most chunks one lease request may ask for, and one submission may carry.
-pub const MAX_CHUNKS_PER_CALL: u32 = 1024;
 
 /// The evaluation service over a coordinator.
 pub struct EvaluationService {

@@ -12,9 +12,6 @@ use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::oneshot;
 
-/// Largest message accepted from the network (a lease of 64 chunks of 10 genomes is ~170 kB).
-pub const MAX_MESSAGE_BYTES: usize = 4 * 1024 * 1024;
-
 /// A running server; dropping it without [`Server::shutdown_after`] stops it at once.
 pub struct Server {
     stop: Option<oneshot::Sender<()>>,
@@ -49,7 +46,7 @@ pub fn spawn(
         .with_context(|| format!("cannot listen on {addr}: is another master running there?"))?;
     let (stop, stopped) = oneshot::channel::<()>();
     let service = evaluation.map(|e| {
-        let service = EvaluationServer::new(e).max_decoding_message_size(MAX_MESSAGE_BYTES);
+        let service = EvaluationServer::new(e).max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES);
         tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()))
     });
     let archive = tonic::service::interceptor::InterceptedService::new(
