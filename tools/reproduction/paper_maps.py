@@ -83,8 +83,8 @@ def verdict(value, values, digits):
     if low <= value <= high:
         return "inside"
     margin = value - (high if value > high else low)
-    text = f"{margin:+,.{digits}f}"
-    return f"{text if float(text) else f'{margin:+.1e}'} outside"
+    text = f"{margin:+,.{digits}f}" if round(margin, digits) else f"{margin:+.1e}"
+    return f"{text} outside"
 
 
 def cell(value, values, digits):

@@ -34,10 +34,9 @@ pub fn centroids(config: &RunConfig, cache: &Path, threads: usize) -> Result<Arc
     Ok(Arc::new(centroids))
 }
 
-/// Hands the memory the CVT freed back to the system. Computing a 40,000-centroid CVT frees
-/// tens of megabytes that glibc's allocator keeps in its heaps, and the run did not reuse
-/// them: its peak was those leftovers plus its own memory (114 MB at 40,000 niches, 88 with
-/// this; a fixed `MALLOC_MMAP_THRESHOLD_` gave 88 too, but the run took 1:47 instead of 1:21).
+/// Hands the memory the CVT freed back to the system: glibc's allocator keeps the tens of
+/// megabytes a large CVT frees in its heaps, and the run would not reuse them (the measured
+/// peaks are in docs/performance.md).
 fn release_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: malloc_trim only returns unused pages of the allocator's heaps to the system.

@@ -194,7 +194,7 @@ const ARENA_SLACK: usize = 16;
 /// through arrays of all the samples. A cluster only loses members once made; a new one goes
 /// at the arena's end, and when the end reaches the capacity (fixed up front) the arena is
 /// compacted in place: no reallocation, and none of the scattered small allocations that a
-/// list per cluster leaves behind (tried first: they nearly doubled the seeding's memory).
+/// list per cluster leaves behind.
 struct Clusters {
     dim: usize,
     arena: Entries,
@@ -302,9 +302,8 @@ impl Clusters {
     }
 }
 
-/// Below this many centres the seeding scans its clusters on one thread. Spawning per centre
-/// costs tens of microseconds: at k = 4,000 from 100,000 samples it made the seeding slower
-/// (1.3 s to 1.7 s when spawning from 256 centres on), at k = 40,000 from 1,000,000 it pays.
+/// Below this many centres the seeding scans its clusters on one thread: spawning per centre
+/// costs tens of microseconds, which only large CVTs repay (measured: docs/performance.md).
 const PARALLEL_FROM: usize = 8192;
 
 /// What a scan of some clusters takes from them for a new centre: the members now nearer to
