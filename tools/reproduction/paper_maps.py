@@ -4,6 +4,7 @@ paper-40k presets, unchanged) beside the paper's published map-building logs.
 
     python3 tools/reproduction/paper_maps.py collect RUN_DIR... --commit C [--into DIR]
     python3 tools/reproduction/paper_maps.py report [DIR] [--figures DIR]
+    python3 tools/reproduction/paper_maps.py check REPRODUCTION.md [DIR]
 
 `collect` copies what a map leaves that the report needs into the committed data folder
 (default reproduction-data/paper-maps): config.toml, log.dat, the newest archive (gzipped), the
@@ -283,6 +284,24 @@ def collect(args):
         print(f"{out}: {archives[-1]}, {seconds:.0f} s")
 
 
+def check(args):
+    """Exits 1 unless every line of the report (tables, per-map lines) is in the given file,
+    so a report whose numbers no longer regenerate from the committed data fails CI."""
+    import contextlib
+    import io
+    args.figures = None
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        report(args)
+    with open(args.file, encoding="utf-8") as f:
+        text = set(line.rstrip() for line in f)
+    missing = [line for line in printed.getvalue().splitlines() if line.strip() and line not in text]
+    for line in missing:
+        print(f"{args.file}: not as the data regenerates it: {line}")
+    print(f"{len(missing)} of the report's lines missing from {args.file}", file=sys.stderr)
+    sys.exit(1 if missing else 0)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -295,8 +314,11 @@ def main():
     r = sub.add_parser("report", help="the tables and figures of Part A")
     r.add_argument("data", nargs="?", default=DATA)
     r.add_argument("--figures", default=os.path.join(ROOT, "docs", "reproduction"))
+    k = sub.add_parser("check", help="fail unless FILE holds the report as the data regenerates it")
+    k.add_argument("file")
+    k.add_argument("data", nargs="?", default=DATA)
     args = ap.parse_args()
-    {"collect": collect, "report": report}[args.command](args)
+    {"collect": collect, "report": report, "check": check}[args.command](args)
 
 
 if __name__ == "__main__":
