@@ -56,7 +56,15 @@ fn an_analytic_run_leaves_a_complete_run_directory() {
     // A 100-niche Rastrigin run of `budget` evaluations into dir/`name`, with `extra` flags.
     let run = |name: &str, budget: &str, extra: &[&str]| {
         let (out, cache) = (dir.join(name), dir.join("cache"));
-        let mut args = vec!["run", "--task", "rastrigin", "--niches", "100", "--budget", budget];
+        let mut args = vec![
+            "run",
+            "--task",
+            "rastrigin",
+            "--niches",
+            "100",
+            "--budget",
+            budget,
+        ];
         args.extend_from_slice(extra);
         args.extend(["--out", out.to_str().unwrap()]);
         args.extend(["--cvt-cache", cache.to_str().unwrap()]);

@@ -2,8 +2,8 @@
 //! user is told when it ends.
 
 use super::access::AccessArgs;
-use crate::run::config::{Preset, RunConfig, Scheduling, Task};
 use crate::launch::{launch, Services};
+use crate::run::config::{Preset, RunConfig, Scheduling, Task};
 use crate::run::{LoopSettings, Outcome};
 use anyhow::Result;
 use clap::{Args, ValueEnum};

@@ -46,7 +46,8 @@ pub fn spawn(
         .with_context(|| format!("cannot listen on {addr}: is another master running there?"))?;
     let (stop, stopped) = oneshot::channel::<()>();
     let service = evaluation.map(|e| {
-        let service = EvaluationServer::new(e).max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES);
+        let service = EvaluationServer::new(e)
+            .max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES);
         tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()))
     });
     let archive = tonic::service::interceptor::InterceptedService::new(
