@@ -56,8 +56,8 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
         )?),
         None => None,
     };
-    if let Some(addr) = services.listen {
-        tracing::info!(%addr, "remote workers may join");
+    if server.is_some() {
+        tracing::info!(listen = ?services.listen, "remote workers may join");
     }
     let coordinator = run.coordinator().clone();
     let outcome = run.drive(stop)?;

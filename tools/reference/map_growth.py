@@ -61,6 +61,14 @@ def run_log(directory):
     return rows
 
 
+def last_evaluations(directory):
+    """Evaluations in a run directory's last log line (0 before its first)."""
+    if not os.path.exists(os.path.join(directory, "log.dat")):
+        return 0
+    rows = run_log(directory)
+    return rows[-1][0] if rows else 0
+
+
 def run(args):
     master = args.master
     niches = NICHES[args.preset]
@@ -74,7 +82,7 @@ def run(args):
                 continue
             command = [master, "resume", out]
         started = time.time()
-        before = run_log(out)[-1][0] if os.path.exists(log) and run_log(out) else 0
+        before = last_evaluations(out)
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         while process.poll() is None:
             time.sleep(2)
@@ -82,7 +90,7 @@ def run(args):
                 process.send_signal(signal.SIGTERM)
                 process.wait()
         seconds = time.time() - started
-        record_session(out, started, seconds, before, run_log(out)[-1][0], command)
+        record_session(out, started, seconds, before, last_evaluations(out), command)
         print(f"{out}: {seconds:.0f} s", flush=True)
 
 
