@@ -42,8 +42,10 @@ fn main() {
         let results = task.evaluate(&genomes);
         evaluating += t.elapsed();
         let t = Instant::now();
-        let inserted = engine.insert(&genomes, &results);
-        // A run logs each generation's statistics: they count as inserting.
+        // Finding the niches, inserting and the generation's statistics (which a run logs)
+        // count as inserting.
+        let located = results.locate(engine.archive().centroids());
+        let inserted = engine.insert(&genomes, &located);
         std::hint::black_box(engine.report(inserted));
         inserting += t.elapsed();
     }

@@ -115,8 +115,10 @@ fn offspring(sim: &Simulator) {
     while bred < 5 {
         bred += usize::from(!engine.in_random_phase());
         let genomes = engine.breed();
-        let results = evaluator.evaluate(&genomes);
-        engine.insert(&genomes, &results);
+        let located = evaluator
+            .evaluate(&genomes)
+            .locate(engine.archive().centroids());
+        engine.insert(&genomes, &located);
     }
     let mut genomes = engine.breed();
     genomes.extend(engine.breed());

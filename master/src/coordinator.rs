@@ -6,10 +6,10 @@
 
 use crate::dispatch::{ChunkId, Dispatcher, Lease, Submission};
 use gaitmap_common::qd::cvt::Centroids;
-use gaitmap_common::qd::engine::Results;
+use gaitmap_common::qd::engine::{Located, Results};
 use gaitmap_proto::PROTOCOL_VERSION;
 use std::collections::HashMap;
-use std::sync::{Condvar, Mutex, MutexGuard};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 /// A worker the coordinator knows.
@@ -103,6 +103,8 @@ pub struct Coordinator {
     /// The same signal for asynchronous waiters (long-polling leases wait on it without holding
     /// a thread each, which a thousand workers would otherwise need).
     epoch: tokio::sync::watch::Sender<u64>,
+    /// The run's CVT: submitted results are placed in their niches before they are taken.
+    centroids: Arc<Centroids>,
     /// The fingerprint every worker must report.
     pub fingerprint: String,
     /// How long a lease lasts without a heartbeat.
@@ -110,18 +112,18 @@ pub struct Coordinator {
 }
 
 impl Coordinator {
-    /// A coordinator for genomes of `genome_len` genes, chunks of `chunk_size`, and workers whose
-    /// fingerprint must equal `fingerprint`.
+    /// A coordinator for genomes of `genome_len` genes placed in the niches of `centroids`,
+    /// chunks of `chunk_size`, and workers whose fingerprint must equal `fingerprint`.
     pub fn new(
         genome_len: usize,
-        descriptor_dim: usize,
+        centroids: Arc<Centroids>,
         chunk_size: usize,
         lease_time: Duration,
         fingerprint: String,
     ) -> Coordinator {
         Coordinator {
             state: Mutex::new(State {
-                dispatcher: Dispatcher::new(genome_len, descriptor_dim, chunk_size, lease_time),
+                dispatcher: Dispatcher::new(genome_len, centroids.dim, chunk_size, lease_time),
                 workers: HashMap::new(),
                 next_worker: 1,
                 finished: false,
@@ -129,6 +131,7 @@ impl Coordinator {
             }),
             changed: Condvar::new(),
             epoch: tokio::sync::watch::Sender::new(0),
+            centroids,
             fingerprint,
             lease_time,
         }
@@ -215,15 +218,21 @@ impl Coordinator {
     }
 
     /// Takes several chunks' results under one lock; a worker that keeps sending malformed ones
-    /// is dropped. Outcomes come in the order of `chunks`.
+    /// is dropped. Outcomes come in the order of `chunks`. The niches are found first, on the
+    /// caller's thread (a local worker's, a gRPC call's), so the lock and the run loop never
+    /// wait for them.
     pub fn submit(
         &self,
         worker: u64,
         chunks: impl IntoIterator<Item = (ChunkId, Results)>,
     ) -> Vec<Submission> {
+        let located: Vec<(ChunkId, Located)> = chunks
+            .into_iter()
+            .map(|(chunk, results)| (chunk, results.locate(&self.centroids)))
+            .collect();
         let mut s = self.lock();
         let mut wake = false;
-        let outcomes = chunks
+        let outcomes = located
             .into_iter()
             .map(|(chunk, results)| {
                 let outcome = self.submit_one(&mut s, worker, chunk, results);
@@ -247,9 +256,9 @@ impl Coordinator {
         s: &mut State,
         worker: u64,
         chunk: ChunkId,
-        results: Results,
+        results: Located,
     ) -> Submission {
-        let n = results.performance.len() as u64;
+        let n = results.results.performance.len() as u64;
         let outcome = s.dispatcher.submit(worker, chunk, results);
         match &outcome {
             Submission::Accepted { .. } => {
@@ -393,7 +402,7 @@ impl Coordinator {
 
     /// Waits for the oldest generation in flight to complete and returns its genomes and their
     /// results, both in genome order; None when `stop` is raised first.
-    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(Vec<f64>, Results)> {
+    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(Vec<f64>, Located)> {
         loop {
             let mut s = self.lock();
             if let Some((_, genomes, results)) = s.dispatcher.take_complete() {
@@ -418,12 +427,10 @@ pub fn fair_share(outstanding: usize, held: usize, workers: usize) -> usize {
         .max(1)
 }
 
-/// A worker inside the master process: leases chunks through the coordinator like a remote one,
-/// and places its results in their niches itself.
+/// A worker inside the master process: leases chunks through the coordinator like a remote one.
 pub fn local_worker(
     coordinator: &Coordinator,
     evaluator: &(dyn gaitmap_common::qd::engine::Evaluator + Send),
-    centroids: &Centroids,
     name: &str,
 ) {
     let id = coordinator
@@ -439,8 +446,7 @@ pub fn local_worker(
             continue;
         }
         for lease in leases {
-            let mut results = evaluator.evaluate(&lease.genomes);
-            results.locate(centroids);
+            let results = evaluator.evaluate(&lease.genomes);
             coordinator.submit(id, [(lease.chunk, results)]);
         }
     }
@@ -451,8 +457,16 @@ pub fn local_worker(
 mod tests {
     use super::*;
 
+    /// A coordinator of 2-gene genomes over 4 niches on a line, at 0.125, 0.375, 0.625, 0.875.
     fn coordinator() -> Coordinator {
-        Coordinator::new(2, 1, 10, Duration::from_secs(30), "this build".into())
+        let centroids = Centroids::new(vec![0.125, 0.375, 0.625, 0.875], 1);
+        Coordinator::new(
+            2,
+            Arc::new(centroids),
+            10,
+            Duration::from_secs(30),
+            "this build".into(),
+        )
     }
 
     #[test]
@@ -526,7 +540,6 @@ mod tests {
         let good = |n: usize| Results {
             performance: vec![1.0; n],
             descriptors: vec![0.5; n],
-            niches: Vec::new(),
         };
         let outcomes = c.submit(
             a,
@@ -555,6 +568,26 @@ mod tests {
             vec![0.5; 20 * 2],
             "the generation's genomes come back with it"
         );
-        assert_eq!(results.performance.len(), 20);
+        assert_eq!(results.results.performance.len(), 20);
+    }
+
+    #[test]
+    fn submitted_results_come_back_in_the_niches_of_their_descriptors() {
+        let c = coordinator();
+        let a = c.join("a", 1, PROTOCOL_VERSION, "this build").unwrap();
+        c.dispatch(0, vec![0.5; 20 * 2]);
+        let leases = c.lease(a, 2).0;
+        let descriptors: Vec<f64> = (0..20).map(|i| (i as f64 + 0.5) / 20.0).collect();
+        for (lease, part) in leases.iter().zip(descriptors.chunks(10)).rev() {
+            let results = Results {
+                performance: vec![1.0; 10],
+                descriptors: part.to_vec(),
+            };
+            c.submit(a, [(lease.chunk, results)]);
+        }
+        let (_, located) = c.next_complete(&|| false).unwrap();
+        let expected: Vec<u32> = descriptors.iter().map(|d| (d * 4.0) as u32).collect();
+        assert_eq!(located.niches, expected);
+        assert_eq!(located.results.descriptors, descriptors);
     }
 }

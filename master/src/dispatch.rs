@@ -9,7 +9,7 @@
 //!
 //! Time is passed in by the caller, so the rules are tested without sleeping.
 
-use gaitmap_common::qd::engine::Results;
+use gaitmap_common::qd::engine::Located;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
@@ -60,7 +60,7 @@ struct InFlight {
     generation: u64,
     genomes: Vec<f64>,
     chunks: Vec<ChunkState>,
-    results: Vec<Option<Results>>,
+    results: Vec<Option<Located>>,
     done: usize,
 }
 
@@ -196,7 +196,7 @@ impl Dispatcher {
     }
 
     /// Takes the results of a chunk from `worker`.
-    pub fn submit(&mut self, worker: u64, chunk: ChunkId, results: Results) -> Submission {
+    pub fn submit(&mut self, worker: u64, chunk: ChunkId, results: Located) -> Submission {
         let oldest = self.in_flight.front().map(|f| f.generation);
         if self.taken_up_to.is_some_and(|t| chunk.generation <= t)
             || oldest.is_some_and(|o| chunk.generation < o)
@@ -243,23 +243,14 @@ impl Dispatcher {
     /// The oldest generation's number, genomes and results in genome order, once it is
     /// complete. Younger generations wait for it, so generations come out in the order they
     /// started.
-    pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, Results)> {
+    pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, Located)> {
         if !self.in_flight.front()?.is_complete() {
             return None;
         }
         let flight = self.in_flight.pop_front()?;
-        let mut results = Results::default();
-        let mut located = true;
+        let mut results = Located::default();
         for r in flight.results {
-            let r = r.expect("a complete generation has every result");
-            located &= r.niches.len() == r.performance.len();
-            results.performance.extend(r.performance);
-            results.descriptors.extend(r.descriptors);
-            results.niches.extend(r.niches);
-        }
-        if !located {
-            // Some chunks came without niches: the engine finds them all.
-            results.niches.clear();
+            results.extend(r.expect("a complete generation has every result"));
         }
         self.taken_up_to = Some(flight.generation);
         Some((flight.generation, flight.genomes, results))
@@ -276,8 +267,12 @@ fn is_leasable(state: &ChunkState, now: Instant) -> bool {
 }
 
 /// Why `results` cannot be the results of a chunk of `n` genomes with `dim`-value descriptors.
-fn validate(n: usize, dim: usize, results: &Results) -> Result<(), String> {
-    if results.performance.len() != n || results.descriptors.len() != n * dim {
+fn validate(n: usize, dim: usize, located: &Located) -> Result<(), String> {
+    let results = &located.results;
+    if results.performance.len() != n
+        || results.descriptors.len() != n * dim
+        || located.niches.len() != n
+    {
         return Err(format!(
             "expected {n} results with {dim} descriptor values each, got {} performances and {} descriptor values",
             results.performance.len(),
@@ -303,13 +298,21 @@ fn validate(n: usize, dim: usize, results: &Results) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gaitmap_common::qd::engine::Results;
 
-    fn results(n: usize, value: f64) -> Results {
-        Results {
-            performance: vec![value; n],
-            descriptors: vec![0.5; n * 2],
-            niches: Vec::new(),
+    /// The results of a chunk of `n` genomes, every one with performance `value`, in niche `niche`.
+    fn located(n: usize, value: f64, niche: u32) -> Located {
+        Located {
+            results: Results {
+                performance: vec![value; n],
+                descriptors: vec![0.5; n * 2],
+            },
+            niches: vec![niche; n],
         }
+    }
+
+    fn results(n: usize, value: f64) -> Located {
+        located(n, value, 0)
     }
 
     fn dispatcher() -> Dispatcher {
@@ -353,37 +356,33 @@ mod tests {
         }
         let (generation, genomes, r) = d.take_complete().unwrap();
         assert_eq!(
-            (generation, genomes.len(), r.performance.len()),
+            (generation, genomes.len(), r.results.performance.len()),
             (7, 75, 25)
         );
         assert_eq!(
-            &r.performance[..11],
+            &r.results.performance[..11],
             &[1.0; 10].iter().chain(&[2.0]).copied().collect::<Vec<_>>()[..]
         );
         assert!(d.generations().is_empty());
     }
 
     #[test]
-    fn a_generation_keeps_its_niches_only_when_every_chunk_brought_them() {
-        for located in [[true, true, true], [true, false, true]] {
-            let mut d = dispatcher();
-            let t = Instant::now();
-            for (lease, with_niches) in d.lease(1, 3, t).into_iter().zip(located) {
-                let n = lease.genomes.len() / 3;
-                let mut r = results(n, 1.0);
-                if with_niches {
-                    r.niches = (0..n as u32).collect();
-                }
-                d.submit(1, lease.chunk, r);
-            }
-            let (_, _, r) = d.take_complete().unwrap();
-            let expected: Vec<u32> = if located.iter().all(|&l| l) {
-                (0..10).chain(0..10).chain(0..5).collect()
-            } else {
-                Vec::new()
-            };
-            assert_eq!(r.niches, expected, "{located:?}");
+    fn niches_come_back_in_genome_order_with_their_results() {
+        let mut d = dispatcher();
+        let t = Instant::now();
+        for lease in d.lease(1, 3, t).into_iter().rev() {
+            let n = lease.genomes.len() / 3;
+            let niche = 100 + lease.chunk.index;
+            d.submit(1, lease.chunk, located(n, niche as f64, niche));
         }
+        let (_, _, r) = d.take_complete().unwrap();
+        let expected: Vec<u32> = [(100, 10), (101, 10), (102, 5)]
+            .into_iter()
+            .flat_map(|(niche, n)| std::iter::repeat_n(niche, n))
+            .collect();
+        assert_eq!(r.niches, expected);
+        let performance: Vec<u32> = r.results.performance.iter().map(|&p| p as u32).collect();
+        assert_eq!(performance, expected);
     }
 
     #[test]
@@ -470,13 +469,13 @@ mod tests {
 
         let next = d.lease(5, 1, now).remove(0);
         let mut nan = results(10, 1.0);
-        nan.performance[3] = f64::NAN;
+        nan.results.performance[3] = f64::NAN;
         assert_eq!(
             d.submit(5, next.chunk, nan),
             Submission::Rejected("result 3 has a non-finite performance".into())
         );
         let mut outside = results(10, 1.0);
-        outside.descriptors[4] = 1.5;
+        outside.results.descriptors[4] = 1.5;
         assert!(
             matches!(d.submit(5, next.chunk, outside), Submission::Rejected(why) if why.contains("outside [0, 1]"))
         );
@@ -523,9 +522,12 @@ mod tests {
             d.submit(3, lease.chunk, results(lease.genomes.len() / 3, 7.0));
         }
         let (g, _, r) = d.take_complete().unwrap();
-        assert_eq!((g, r.performance.len(), r.performance[0]), (7, 25, 7.0));
+        assert_eq!(
+            (g, r.results.performance.len(), r.results.performance[0]),
+            (7, 25, 7.0)
+        );
         let (g, genomes, r) = d.take_complete().unwrap();
-        assert_eq!((g, genomes.len(), r.performance.len()), (8, 36, 12));
+        assert_eq!((g, genomes.len(), r.results.performance.len()), (8, 36, 12));
         assert!(d.take_complete().is_none());
         assert_eq!(
             d.submit(

@@ -4,6 +4,7 @@
 
 use crate::net::auth::Access;
 use crate::net::evaluation::EvaluationService;
+use crate::net::source::MapSource;
 use crate::net::{http, server};
 use crate::run::config::Task;
 use crate::run::{Outcome, Prepared};
@@ -29,13 +30,15 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
         let addr = http::spawn(
             addr,
             http::Sources {
-                map: run.map().clone(),
-                coordinator: Some(run.coordinator().clone()),
-                evaluations_at_start: run.evaluations_at_start(),
-                started: Instant::now(),
-                total_evaluations: config.engine.total_evaluations(),
-                scheduling: Some(config.scheduling),
-                duration: (config.task == Task::Hexapod).then_some(config.duration),
+                map: MapSource::Run(run.map().clone()),
+                run: Some(http::RunSources {
+                    coordinator: run.coordinator().clone(),
+                    evaluations_at_start: run.evaluations_at_start(),
+                    started: Instant::now(),
+                    total_evaluations: config.engine.total_evaluations(),
+                    scheduling: config.scheduling,
+                    duration: (config.task == Task::Hexapod).then_some(config.duration),
+                }),
                 token: services.access.token.clone(),
             },
         )?;
@@ -48,10 +51,9 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
                 coordinator: run.coordinator().clone(),
                 task: config.task,
                 duration: config.duration,
-                centroids: run.centroids(),
             }),
             services.access.clone(),
-            run.map().clone(),
+            MapSource::Run(run.map().clone()),
             config.to_toml(),
         )?),
         None => None,

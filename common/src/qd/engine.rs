@@ -94,17 +94,36 @@ pub struct Results {
     pub performance: Vec<f64>,
     /// Flat: `descriptor_dim` values per result.
     pub descriptors: Vec<f64>,
-    /// The niche of each descriptor when it was found where the results arrived (see
-    /// [`Results::locate`]); empty when the engine is to find them while inserting.
-    pub niches: Vec<u32>,
 }
 
 impl Results {
-    /// Finds the niche of every descriptor. Where a result lands is a pure function of its
-    /// descriptor, so a master does this as results come in, on many threads, and its run loop
-    /// only places them.
-    pub fn locate(&mut self, centroids: &Centroids) {
-        self.niches = centroids.tree().nearest_each(&self.descriptors);
+    /// Places every result in the niche of its descriptor: the one place niches are decided.
+    /// A niche is a pure function of the descriptor, so a master does this where results
+    /// arrive, on many threads, and its run loop only inserts them.
+    pub fn locate(self, centroids: &Centroids) -> Located {
+        let niches = centroids.tree().nearest_each(&self.descriptors);
+        Located {
+            results: self,
+            niches,
+        }
+    }
+}
+
+/// Results with the niche of each: what [`MapElites::insert`] takes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Located {
+    /// The results, in genome order.
+    pub results: Results,
+    /// The niche of each result's descriptor.
+    pub niches: Vec<u32>,
+}
+
+impl Located {
+    /// Appends `other` after these results (a generation assembled from its chunks).
+    pub fn extend(&mut self, other: Located) {
+        self.results.performance.extend(other.results.performance);
+        self.results.descriptors.extend(other.results.descriptors);
+        self.niches.extend(other.niches);
     }
 }
 
@@ -195,22 +214,6 @@ impl MapElites {
         }
     }
 
-    /// A run with nothing left to do whose map is `archive`: a finished map, loaded from disk
-    /// and served read-only.
-    pub fn finished(archive: Archive) -> MapElites {
-        MapElites {
-            config: EngineConfig {
-                budget: 0,
-                ..EngineConfig::default()
-            },
-            archive,
-            rng: ChaCha8Rng::seed_from_u64(0),
-            evaluations: 0,
-            since_dump: 0,
-            generation: 0,
-        }
-    }
-
     /// The map so far.
     pub fn archive(&self) -> &Archive {
         &self.archive
@@ -259,24 +262,14 @@ impl MapElites {
     }
 
     /// Inserts a generation's results in genome order and counts its evaluations.
-    pub fn insert(&mut self, genomes: &[f64], results: &Results) -> Inserted {
+    pub fn insert(&mut self, genomes: &[f64], located: &Located) -> Inserted {
         let g = self.archive.genome_len();
         let dim = self.archive.centroids().dim;
-        let found;
-        let niches = if results.niches.len() == results.performance.len() {
-            &results.niches
-        } else {
-            found = self
-                .archive
-                .centroids()
-                .tree()
-                .nearest_each(&results.descriptors);
-            &found
-        };
+        let results = &located.results;
         for (i, genome) in genomes.chunks(g).enumerate() {
             let descriptor = &results.descriptors[i * dim..(i + 1) * dim];
             self.archive.insert_in(
-                niches[i] as usize,
+                located.niches[i] as usize,
                 genome,
                 results.performance[i],
                 descriptor,
@@ -316,8 +309,10 @@ impl MapElites {
     ) {
         while !self.is_done() {
             let genomes = self.breed();
-            let results = evaluator.evaluate(&genomes);
-            let inserted = self.insert(&genomes, &results);
+            let located = evaluator
+                .evaluate(&genomes)
+                .locate(self.archive.centroids());
+            let inserted = self.insert(&genomes, &located);
             report(self, &self.report(inserted));
         }
     }
@@ -441,35 +436,37 @@ mod tests {
         let results = Results {
             performance: (0..filled).map(|i| 1.0 + i as f64).collect(),
             descriptors: (0..filled).flat_map(|i| c.centroid(i).to_vec()).collect(),
-            niches: Vec::new(),
         };
-        engine.insert(&genomes, &results);
+        engine.insert(&genomes, &results.locate(&c));
         assert_eq!(engine.archive().len(), filled);
         engine
     }
 
     #[test]
-    fn niches_found_beforehand_build_the_same_archive() {
+    fn located_results_land_where_the_archive_would_place_them() {
         let c = centroids(200, 2);
         let task = crate::qd::evaluators::Rastrigin {
             genome_len: 4,
             descriptor_dim: 2,
         };
-        let (mut plain, mut located) = (
-            MapElites::new(small_config(), c.clone(), 4),
-            MapElites::new(small_config(), c.clone(), 4),
-        );
+        let mut engine = MapElites::new(small_config(), c.clone(), 4);
+        let mut by_descriptor = Archive::new(c.clone(), 4);
         for _ in 0..10 {
-            let genomes = plain.breed();
-            assert_eq!(located.breed(), genomes);
+            let genomes = engine.breed();
             let results = task.evaluate(&genomes);
-            let mut with_niches = results.clone();
-            with_niches.locate(&c);
-            assert_eq!(with_niches.niches.len(), results.performance.len());
-            plain.insert(&genomes, &results);
-            located.insert(&genomes, &with_niches);
+            for (i, genome) in genomes.chunks(4).enumerate() {
+                by_descriptor.insert(
+                    genome,
+                    results.performance[i],
+                    &results.descriptors[2 * i..2 * i + 2],
+                );
+            }
+            let located = results.locate(&c);
+            assert_eq!(located.niches.len(), located.results.performance.len());
+            engine.insert(&genomes, &located);
         }
-        assert_eq!(plain.archive().to_binary(), located.archive().to_binary());
+        assert!(engine.archive().len() > 10);
+        assert_eq!(engine.archive().to_binary(), by_descriptor.to_binary());
     }
 
     #[test]
@@ -546,7 +543,7 @@ mod tests {
             let mut first = MapElites::new(config.clone(), c.clone(), 6);
             while first.generation() < stop_after {
                 let g = first.breed();
-                first.insert(&g, &task.evaluate(&g));
+                first.insert(&g, &task.evaluate(&g).locate(first.archive().centroids()));
             }
             let saved = first.to_bytes();
             drop(first);
@@ -565,14 +562,11 @@ mod tests {
     fn a_corrupt_state_is_refused() {
         let mut e = MapElites::new(small_config(), centroids(16, 2), 3);
         let g = e.breed();
-        e.insert(
-            &g,
-            &Rastrigin {
-                genome_len: 3,
-                descriptor_dim: 2,
-            }
-            .evaluate(&g),
-        );
+        let task = Rastrigin {
+            genome_len: 3,
+            descriptor_dim: 2,
+        };
+        e.insert(&g, &task.evaluate(&g).locate(e.archive().centroids()));
         let mut bytes = e.to_bytes();
         let last = bytes.len() - 20;
         bytes[last] ^= 0x40;

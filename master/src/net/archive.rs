@@ -1,17 +1,16 @@
 //! The gRPC archive service: read-only access to the map (its summary, every elite, one
 //! niche), while it is being built or after, for adaptation clients and `gaitmap-master status`.
 
-use crate::run::live::LiveMap;
+use crate::net::source::MapSource;
 use gaitmap_common::qd::archive::Archive;
 use gaitmap_proto as pb;
-use std::sync::Arc;
 use tonic::{Request, Response, Status};
 
 /// The archive service: read-only access to the map, also while it is being built.
 pub struct ArchiveService {
     /// The map it reads.
-    pub map: Arc<LiveMap>,
-    /// The run's config.toml.
+    pub map: MapSource,
+    /// The run's config.toml (empty for a map file).
     pub config: String,
 }
 
@@ -36,11 +35,11 @@ impl pb::archive_server::Archive for ArchiveService {
             niches: p.archive().niches() as u32,
             descriptor_dim: p.archive().centroids().dim as u32,
             genome_len: p.archive().genome_len() as u32,
-            evaluations: p.evaluations(),
-            generation: p.generation(),
+            evaluations: p.evaluations().unwrap_or(0),
+            generation: p.generation().unwrap_or(0),
             elites: p.archive().len() as u32,
             max_performance: if stats.size > 0 { stats.max } else { 0.0 },
-            finished: p.finished,
+            finished: p.finished(),
             config: self.config.clone(),
         }))
     }

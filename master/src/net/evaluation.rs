@@ -3,7 +3,6 @@
 
 use crate::coordinator::Coordinator;
 use crate::dispatch::{ChunkId, Submission};
-use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::Results;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_proto as pb;
@@ -22,8 +21,6 @@ pub struct EvaluationService {
     pub task: Task,
     /// Seconds of walking per evaluation.
     pub duration: f64,
-    /// The run's CVT: submitted results are placed in their niches as they arrive.
-    pub centroids: Arc<Centroids>,
 }
 
 impl EvaluationService {
@@ -113,23 +110,20 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
                 r.chunks.len()
             )));
         }
-        let centroids = self.centroids.clone();
         let coordinator = self.coordinator.clone();
         let worker = r.worker_id;
-        // Finding the niches is the costly part of taking results: it runs here, on a blocking
-        // thread per call, instead of in the master's run loop.
+        // Finding the niches is the costly part of taking results: the coordinator does it on
+        // the calling thread, so it runs here, on a blocking thread per call, not in a task.
         let submissions = tokio::task::spawn_blocking(move || {
             let chunks = r.chunks.into_iter().map(|c| {
                 let id = ChunkId {
                     generation: c.generation,
                     index: c.index,
                 };
-                let mut results = Results {
+                let results = Results {
                     performance: c.performance,
                     descriptors: c.descriptors,
-                    niches: Vec::new(),
                 };
-                results.locate(&centroids);
                 (id, results)
             });
             coordinator.submit(worker, chunks.collect::<Vec<_>>())
@@ -219,6 +213,7 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gaitmap_common::qd::cvt::Centroids;
     use gaitmap_proto::PROTOCOL_VERSION;
     use pb::evaluation_server::Evaluation;
     use std::time::Duration;
@@ -230,7 +225,7 @@ mod tests {
     async fn an_empty_lease_waits_through_changes_that_bring_it_nothing() {
         let coordinator = Arc::new(Coordinator::new(
             2,
-            1,
+            Arc::new(Centroids::new(vec![0.5], 1)),
             10,
             Duration::from_secs(30),
             "this build".into(),
@@ -239,7 +234,6 @@ mod tests {
             coordinator: coordinator.clone(),
             task: Task::Rastrigin,
             duration: 5.0,
-            centroids: Arc::new(Centroids::new(vec![0.5], 1)),
         });
         let join = |name| coordinator.join(name, 1, PROTOCOL_VERSION, "this build");
         let (idle, busy) = (join("idle").unwrap(), join("busy").unwrap());
@@ -265,7 +259,6 @@ mod tests {
         let results = Results {
             performance: vec![1.0; 10],
             descriptors: vec![0.5; 10],
-            niches: Vec::new(),
         };
         let outcome = coordinator.submit(busy, [(held[0].chunk, results)]);
         assert_eq!(

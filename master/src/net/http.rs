@@ -7,8 +7,8 @@
 //! itself wants it as a bearer token, as the gRPC services do.
 
 use crate::coordinator::Coordinator;
+use crate::net::source::MapSource;
 use crate::run::config::Scheduling;
-use crate::run::live::LiveMap;
 use anyhow::{Context, Result};
 use gaitmap_proto::token::Token;
 use http_body_util::Full;
@@ -29,22 +29,29 @@ const PROGRESS_POINTS: usize = 2000;
 /// What the endpoints report from.
 #[derive(Clone)]
 pub struct Sources {
-    /// The map being built (or served).
-    pub map: Arc<LiveMap>,
-    /// The workers and their leases; none when a finished map is served.
-    pub coordinator: Option<Arc<Coordinator>>,
+    /// The map being built or served.
+    pub map: MapSource,
+    /// The run building it; none when a finished map is served.
+    pub run: Option<RunSources>,
+    /// The token every request for data must carry, if the master has one.
+    pub token: Option<Token>,
+}
+
+/// What a run adds to its map: workers, pace and settings.
+#[derive(Clone)]
+pub struct RunSources {
+    /// The workers and their leases.
+    pub coordinator: Arc<Coordinator>,
     /// Evaluations already done when this session started (a resumed run).
     pub evaluations_at_start: u64,
     /// When this session started.
     pub started: Instant,
     /// Evaluations the whole run makes.
     pub total_evaluations: u64,
-    /// How generations are scheduled (none when a finished map is served).
-    pub scheduling: Option<Scheduling>,
+    /// How generations are scheduled.
+    pub scheduling: Scheduling,
     /// Seconds of walking per evaluation, when performances are metres (the hexapod).
     pub duration: Option<f64>,
-    /// The token every request for data must carry, if the master has one.
-    pub token: Option<Token>,
 }
 
 impl Sources {
@@ -52,24 +59,29 @@ impl Sources {
     pub fn status(&self) -> serde_json::Value {
         let p = self.map.read();
         let stats = p.archive().stats();
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let rate = (p.evaluations() - self.evaluations_at_start) as f64 / elapsed.max(1e-9);
-        let remaining = self.total_evaluations.saturating_sub(p.evaluations()) as f64;
-        let workers = self
-            .coordinator
-            .as_ref()
-            .map(|c| c.workers())
-            .unwrap_or_default();
+        let run = self.run.as_ref();
+        let rate = run.zip(p.evaluations()).map(|(run, evaluations)| {
+            let elapsed = run.started.elapsed().as_secs_f64();
+            (evaluations - run.evaluations_at_start) as f64 / elapsed.max(1e-9)
+        });
+        let eta = run
+            .zip(p.evaluations())
+            .zip(rate)
+            .and_then(|((run, done), rate)| {
+                let remaining = run.total_evaluations.saturating_sub(done) as f64;
+                (rate > 0.0 && !p.finished()).then(|| remaining / rate)
+            });
+        let workers = run.map(|r| r.coordinator.workers()).unwrap_or_default();
         let best = p.archive().filled().iter().copied().max_by(|&a, &b| {
             let perf = |n: u32| p.archive().performance(n as usize).unwrap_or(f64::MIN);
             perf(a).total_cmp(&perf(b))
         });
         serde_json::json!({
             "evaluations": p.evaluations(),
-            "total_evaluations": self.total_evaluations,
+            "total_evaluations": run.map(|r| r.total_evaluations),
             "generation": p.generation(),
             "evaluations_per_second": rate,
-            "eta_seconds": if rate > 0.0 && !p.finished { Some(remaining / rate) } else { None },
+            "eta_seconds": eta,
             "niches": p.archive().niches(),
             "elites": stats.size,
             "max_performance": if stats.size > 0 { Some(stats.max) } else { None },
@@ -78,11 +90,11 @@ impl Sources {
             "best_niche": best,
             "workers": workers.len(),
             "worker_list": workers,
-            "rejected_results": self.coordinator.as_ref().map_or(0, |c| c.rejected()),
-            "scheduling": self.scheduling,
-            "duration_s": self.duration,
+            "rejected_results": run.map_or(0, |r| r.coordinator.rejected()),
+            "scheduling": run.map(|r| r.scheduling),
+            "duration_s": run.and_then(|r| r.duration),
             "last_checkpoint": self.map.last_checkpoint(),
-            "finished": p.finished,
+            "finished": p.finished(),
         })
     }
 
@@ -97,6 +109,7 @@ impl Sources {
             archive.niches(),
             archive.centroids().dim,
             p.evaluations()
+                .map_or("null".to_string(), |e| e.to_string())
         );
         join(&mut out, filled.iter(), |out, n| {
             let _ = write!(out, "{n}");

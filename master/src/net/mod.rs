@@ -1,6 +1,7 @@
 //! The master on the network: the gRPC services (evaluation for workers, archive for clients),
 //! the server that runs them beside the synchronous run loop, who may call them, the HTTP
-//! endpoints, serving a finished map, and asking a running master for its status.
+//! endpoints, what those read (a run's map or a map file), serving a finished map, and asking a
+//! running master for its status.
 
 pub mod archive;
 pub mod auth;
@@ -9,4 +10,5 @@ pub mod http;
 pub mod limits;
 pub mod serve;
 pub mod server;
+pub mod source;
 pub mod status;

@@ -1,13 +1,12 @@
 //! `gaitmap-master serve MAP`: serves a finished map through the archive service, so adaptation
 //! clients can read it remotely (a binary archive, or a reference text map with its centroids).
 
+use crate::net::source::MapSource;
 use crate::net::{http, server};
-use crate::run::live::LiveMap;
 use anyhow::{bail, Result};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::qd::archive::{Archive, MapFile};
 use gaitmap_common::qd::cvt::Centroids;
-use gaitmap_common::qd::engine::MapElites;
 use std::net::SocketAddr;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -39,18 +38,13 @@ pub fn serve(
     stop: &AtomicBool,
 ) -> Result<()> {
     let elites = archive.len();
-    let map = Arc::new(LiveMap::new(MapElites::finished(archive), true));
+    let map = MapSource::File(Arc::new(archive));
     if let Some(http) = http {
         let http = http::spawn(
             http,
             http::Sources {
                 map: map.clone(),
-                coordinator: None,
-                evaluations_at_start: 0,
-                started: std::time::Instant::now(),
-                total_evaluations: 0,
-                scheduling: None,
-                duration: None,
+                run: None,
                 token: access.token.clone(),
             },
         )?;

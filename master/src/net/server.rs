@@ -3,12 +3,11 @@
 use crate::net::archive::ArchiveService;
 use crate::net::auth::{Access, RequireToken};
 use crate::net::evaluation::EvaluationService;
-use crate::run::live::LiveMap;
+use crate::net::source::MapSource;
 use anyhow::{Context, Result};
 use gaitmap_proto::archive_server::ArchiveServer;
 use gaitmap_proto::evaluation_server::EvaluationServer;
 use std::net::SocketAddr;
-use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::oneshot;
 
@@ -24,7 +23,7 @@ pub fn spawn(
     addr: SocketAddr,
     evaluation: Option<EvaluationService>,
     access: Access,
-    map: Arc<LiveMap>,
+    map: MapSource,
     config: String,
 ) -> Result<Server> {
     crate::net::limits::raise_open_file_limit();

@@ -11,7 +11,6 @@ use super::progress::GenerationProgress;
 use super::summary::Summary;
 use crate::coordinator::{local_worker, Coordinator};
 use anyhow::Result;
-use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -85,11 +84,12 @@ impl Prepared {
         } = start;
         let evaluations_at_start = engine.evaluations();
         let first_generation = engine.generation();
-        let map = Arc::new(LiveMap::new(engine, false));
+        let centroids = engine.archive().centroids().clone();
+        let map = Arc::new(LiveMap::new(engine));
         let evaluator = config.task.evaluator(config.duration, 1)?;
         let coordinator = Arc::new(Coordinator::new(
             config.task.genome_len(),
-            config.task.descriptor_dim(),
+            centroids,
             CHUNK_SIZE,
             settings.lease_time,
             fingerprint.clone(),
@@ -121,11 +121,6 @@ impl Prepared {
         &self.coordinator
     }
 
-    /// The map's centroids.
-    pub fn centroids(&self) -> Arc<Centroids> {
-        self.map.read().archive().centroids().clone()
-    }
-
     /// Evaluations done before this session.
     pub fn evaluations_at_start(&self) -> u64 {
         self.evaluations_at_start
@@ -135,8 +130,7 @@ impl Prepared {
     pub fn drive(mut self, stop: &AtomicBool) -> Result<Outcome> {
         let (map, coordinator, settings) = (&self.map, &self.coordinator, &self.settings);
         let config = &self.config;
-        let centroids = map.read().archive().centroids().clone();
-        if let Some(warning) = config.dump_warning() {
+        for warning in config.warnings() {
             tracing::warn!("{warning}");
         }
         tracing::info!(dir = %self.run_dir.path.display(), niches = config.niches, budget = config.engine.budget, local_workers = settings.local, "map build running");
@@ -154,14 +148,9 @@ impl Prepared {
         };
         let outcome: Result<Option<(PathBuf, PathBuf)>> = std::thread::scope(|scope| {
             for i in 0..settings.local {
-                let (evaluator, centroids) = (&self.evaluator, &centroids);
+                let evaluator = &self.evaluator;
                 scope.spawn(move || {
-                    local_worker(
-                        coordinator,
-                        evaluator.as_ref(),
-                        centroids,
-                        &format!("local-{i}"),
-                    )
+                    local_worker(coordinator, evaluator.as_ref(), &format!("local-{i}"))
                 });
             }
             let result = loop_state.run();

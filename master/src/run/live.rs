@@ -11,8 +11,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, RwLock, RwLockReadGuard, RwLockWriteGuard};
 use std::time::SystemTime;
 
-/// The engine of the run (or a finished map being served), whether the run is over, and what
-/// the run has done in this session (for the status page).
+/// The engine of the run, whether the run is over, and what the run has done in this session
+/// (for the status page).
 pub struct LiveMap {
     engine: RwLock<MapElites>,
     finished: AtomicBool,
@@ -65,11 +65,11 @@ impl std::ops::Deref for MapView<'_> {
 }
 
 impl LiveMap {
-    /// Shares `engine`; `finished` for a map that will not change.
-    pub fn new(engine: MapElites, finished: bool) -> LiveMap {
+    /// Shares `engine`, whose run is going on.
+    pub fn new(engine: MapElites) -> LiveMap {
         LiveMap {
             engine: RwLock::new(engine),
-            finished: AtomicBool::new(finished),
+            finished: AtomicBool::new(false),
             journal: Mutex::new(Journal::default()),
         }
     }
