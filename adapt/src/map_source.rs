@@ -2,7 +2,6 @@
 //! reference 45-column text format) or a running master's archive service over gRPC.
 
 use anyhow::{bail, Context, Result};
-use clap::Args;
 use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::mboa::AdaptationMap;
 use gaitmap_common::qd::archive::MapFile;
@@ -11,53 +10,47 @@ use gaitmap_proto as pb;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-#[derive(Args, Clone, Debug)]
-pub struct MapArgs {
-    /// The map file: archive_N.dat from a run directory (the reference 45-column text format,
-    /// also as the paper's code wrote it) or a binary gaitmap archive.
-    #[arg(long, required_unless_present = "master", conflicts_with = "master")]
-    pub map: Option<PathBuf>,
-    /// The centroid file of a text map's CVT (centroids_{k}_{dim}.dat): niches then get their CVT
-    /// numbers, as a master serving the map numbers them; without it they are numbered by line.
-    #[arg(long, requires = "map")]
-    pub centroids: Option<PathBuf>,
-    /// Read the map from a master's archive service instead, e.g. http://host:50051 (a running
-    /// map build, or `gaitmap-master serve`).
-    #[arg(long)]
-    pub master: Option<String>,
-    /// A file holding the master's bearer token (default: the GAITMAP_TOKEN environment variable).
-    #[arg(long, requires = "master")]
-    pub token_file: Option<PathBuf>,
-    /// The PEM certificate of the CA that signed the master's TLS certificate (for https://).
-    #[arg(long, requires = "master")]
-    pub tls_ca: Option<PathBuf>,
+/// Where a session's map comes from.
+#[derive(Clone, Debug)]
+pub enum MapSource {
+    /// A map file, and the centroid file that numbers a text map's niches as its CVT does.
+    File {
+        /// The map file (binary archive or reference text format).
+        map: PathBuf,
+        /// The centroid file of a text map (without it, niches are numbered by line).
+        centroids: Option<PathBuf>,
+    },
+    /// A master's archive service.
+    Master {
+        /// Its address, e.g. http://host:50051.
+        url: String,
+        /// The bearer token and the CA of the master's TLS certificate.
+        access: pb::ClientAccess,
+    },
 }
 
-impl MapArgs {
+impl MapSource {
     /// Where the map comes from, for reports and the session log.
     pub fn label(&self) -> String {
-        match (&self.map, &self.master) {
-            (Some(path), _) => path.display().to_string(),
-            (None, Some(url)) => url.clone(),
-            (None, None) => String::new(),
+        match self {
+            MapSource::File { map, .. } => map.display().to_string(),
+            MapSource::Master { url, .. } => url.clone(),
         }
     }
 
     /// The flags that name this map again (for a resume hint).
     pub fn flags(&self) -> String {
-        match (&self.map, &self.master) {
-            (Some(path), _) => format!("--map {}", path.display()),
-            (None, Some(url)) => format!("--master {url}"),
-            (None, None) => String::new(),
+        match self {
+            MapSource::File { map, .. } => format!("--map {}", map.display()),
+            MapSource::Master { url, .. } => format!("--master {url}"),
         }
     }
 
     /// Loads the map.
     pub fn load(&self) -> Result<AdaptationMap> {
-        let map = match (&self.map, &self.master) {
-            (Some(path), _) => from_file(path, self.centroids.as_deref())?,
-            (None, Some(url)) => from_master(url, self)?,
-            (None, None) => bail!("give the map with --map FILE or --master URL"),
+        let map = match self {
+            MapSource::File { map, centroids } => from_file(map, centroids.as_deref())?,
+            MapSource::Master { url, access } => from_master(url, access)?,
         };
         if map.is_empty() {
             bail!("the map {} has no elite", self.label());
@@ -81,8 +74,7 @@ fn from_file(path: &Path, centroids: Option<&Path>) -> Result<AdaptationMap> {
 }
 
 /// The map a master's archive service serves, in niche order.
-fn from_master(url: &str, args: &MapArgs) -> Result<AdaptationMap> {
-    let access = pb::ClientAccess::load(args.token_file.as_deref(), args.tls_ca.as_deref())?;
+fn from_master(url: &str, access: &pb::ClientAccess) -> Result<AdaptationMap> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()

@@ -13,11 +13,11 @@ use gaitmap_common::hexapod::gaits::ReferenceGait;
 use gaitmap_common::mboa::driver::{self, SimRunner};
 use gaitmap_common::mboa::{AdaptationMap, MboaSettings, Preset};
 use gaitmap_common::sim::{SimSettings, Simulator};
+use gaitmap_common::util::jsonl::{self, Appender};
 use gaitmap_common::util::parallel::map_on_cores;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 use std::sync::Mutex;
 
@@ -106,24 +106,13 @@ enum Case<'a> {
     Adapted(&'a FinishedMap, usize, Scenario, FailedLegs),
 }
 
-/// Reads the records so far; a line torn by an interruption is dropped.
+/// Reads the records so far; a line torn by an interruption is dropped (and cut off the file,
+/// so new records are appended after whole ones).
 pub fn read_records(path: &Path) -> Result<Vec<CaseRecord>> {
-    let Ok(text) = std::fs::read_to_string(path) else {
+    if !path.exists() {
         return Ok(Vec::new());
-    };
-    let mut records = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        match serde_json::from_str(line) {
-            Ok(r) => records.push(r),
-            Err(_) if n + 1 == text.lines().count() && !text.ends_with('\n') => {}
-            Err(e) => anyhow::bail!(
-                "line {} of {} is not a case record: {e}",
-                n + 1,
-                path.display()
-            ),
-        }
     }
-    Ok(records)
+    Ok(jsonl::read_repairing(path, "a case record")?.records)
 }
 
 /// Runs every case not yet recorded with M-BOA preset `preset` (into its own directory), on
@@ -160,12 +149,6 @@ pub fn run(
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let path = exp.adaptation_records(preset);
     let existing = read_records(&path)?;
-    // Rewrite without a torn tail before appending.
-    let clean: String = existing
-        .iter()
-        .map(|r| serde_json::to_string(r).map(|s| s + "\n"))
-        .collect::<Result<_, _>>()?;
-    gaitmap_common::util::files::write_atomic(&path, clean.as_bytes())?;
     let done: HashSet<_> = existing.iter().map(CaseRecord::key).collect();
 
     let mut cases = Vec::new();
@@ -185,11 +168,8 @@ pub fn run(
         .into_iter()
         .filter(|c| !done.contains(&key(c)))
         .collect();
-    let file = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&path)
-        .with_context(|| format!("cannot open {}", path.display()))?;
-    let file = Mutex::new(file);
+    let log = Appender::open(&path).with_context(|| format!("cannot open {}", path.display()))?;
+    let log = Mutex::new(log);
     let sim = Simulator::new(SimSettings {
         duration,
         ..SimSettings::default()
@@ -235,12 +215,9 @@ pub fn run(
                 }
             }
         };
-        let line = serde_json::to_string(&record)? + "\n";
-        let mut f = file.lock().unwrap_or_else(|p| p.into_inner());
-        f.write_all(line.as_bytes())
-            .and_then(|()| f.sync_data())
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        drop(f);
+        log.lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .append(&record)?;
         progress(&record);
         Ok(())
     });

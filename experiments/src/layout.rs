@@ -7,8 +7,8 @@ use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::mboa::{AdaptationMap, Preset};
 use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids};
-use gaitmap_master::run::config::RunConfig;
-use gaitmap_master::run::summary::Summary;
+use gaitmap_rundir::config::RunConfig;
+use gaitmap_rundir::summary::Summary;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

@@ -6,7 +6,7 @@
 use crate::layout::ExperimentDir;
 use anyhow::{bail, Context, Result};
 use gaitmap_common::qd::quality::{self, MapQuality};
-use gaitmap_master::run::summary::SUMMARY_FILE;
+use gaitmap_rundir::summary::SUMMARY_FILE;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;

@@ -6,7 +6,6 @@
 //! back-off when the master is away.
 
 use anyhow::{Context, Result};
-use clap::Parser;
 use gaitmap_common::qd::engine::Evaluator;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_common::sim::{SimSettings, Simulator};
@@ -18,33 +17,19 @@ use std::time::Duration;
 use tokio::sync::{mpsc, Notify};
 use tonic::transport::Channel;
 
-/// The command line of gaitmap-worker.
-#[derive(Parser)]
-#[command(
-    name = "gaitmap-worker",
-    version,
-    about = "Evaluate genomes for a gaitmap master"
-)]
-#[command(after_help = "Example:\n  gaitmap-worker --master http://127.0.0.1:50051 --threads 2")]
-pub struct Options {
-    /// The master's address.
-    #[arg(long)]
+/// Where to work and how: what the command line decides.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The master's address (http:// or https://).
     pub master: String,
-    /// Evaluation threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// A name for the master's logs (default: worker-<process id>).
-    #[arg(long)]
-    pub name: Option<String>,
-    /// A file holding the master's bearer token (default: the GAITMAP_TOKEN environment variable).
-    #[arg(long)]
-    pub token_file: Option<std::path::PathBuf>,
-    /// The PEM certificate of the CA that signed the master's TLS certificate (for https://).
-    #[arg(long)]
-    pub tls_ca: Option<std::path::PathBuf>,
-    /// Give up when the master cannot be reached for this many seconds.
-    #[arg(long, default_value_t = 300)]
-    pub give_up_after: u64,
+    /// Evaluation threads.
+    pub threads: usize,
+    /// The name the master's logs show.
+    pub name: String,
+    /// The master's bearer token and the CA of its TLS certificate.
+    pub access: pb::ClientAccess,
+    /// How long the master may be unreachable before the worker gives up.
+    pub give_up: Duration,
 }
 
 type Client =
@@ -74,20 +59,20 @@ async fn connect(url: &str, access: &pb::ClientAccess, give_up: Duration) -> Res
 }
 
 /// Joins the master and works for it until the run is over or a stop signal comes.
-pub async fn run(cli: Options) -> Result<()> {
-    let threads = gaitmap_cli::threads(cli.threads);
-    let name = cli
-        .name
-        .clone()
-        .unwrap_or_else(|| format!("worker-{}", std::process::id()));
-    let give_up = Duration::from_secs(cli.give_up_after);
+pub async fn run(settings: Settings) -> Result<()> {
+    let Settings {
+        master,
+        threads,
+        name,
+        access,
+        give_up,
+    } = settings;
     let fingerprint = tokio::task::spawn_blocking(|| {
         Simulator::new(SimSettings::default()).map(|s| s.fingerprint().to_string())
     })
     .await??;
 
-    let access = pb::ClientAccess::load(cli.token_file.as_deref(), cli.tls_ca.as_deref())?;
-    let mut client: Client = connect(&cli.master, &access, give_up).await?;
+    let mut client: Client = connect(&master, &access, give_up).await?;
     let join = client
         .join(pb::JoinRequest {
             name: name.clone(),

@@ -5,8 +5,8 @@
 
 use anyhow::{bail, Context, Result};
 use gaitmap_common::mboa::{Mboa, MboaSettings, StopReason};
+use gaitmap_common::util::jsonl::{self, Appender};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Who measures the trials of a session.
@@ -25,40 +25,53 @@ pub const VERSION: u32 = 1;
 /// What a session is.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Header {
+    /// The log format's version ([`VERSION`]).
     pub version: u32,
     /// The map's file or master address.
     pub map: String,
     /// The map's content hash (hex), checked on resume.
     pub map_hash: String,
+    /// Elites in the map.
     pub elites: usize,
+    /// The failed legs (1-6).
     pub failed_legs: Vec<usize>,
     /// Who measured the trials.
     pub evaluator: EvaluatorKind,
+    /// Seconds per trial.
     pub duration_s: f64,
+    /// M-BOA's settings, kept by a resumed session.
     pub settings: MboaSettings,
 }
 
 /// One trial as it happened.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrialRecord {
+    /// The trial's number, from 1.
     pub trial: usize,
+    /// The niche tried.
     pub niche: u32,
     /// The elite's position in the loaded map.
     pub candidate: usize,
     /// Metres walked in the trial (0 when skipped).
     pub measured_m: f64,
+    /// Whether the operator skipped the trial (the gait could not be run).
     pub skipped: bool,
     /// What M-BOA predicted for it.
     pub predicted_m: f64,
+    /// The gait tried.
     pub genome: Vec<f64>,
 }
 
 /// How the session ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EndRecord {
+    /// Why the search stopped.
     pub stop: StopReason,
+    /// Trials made.
     pub trials: usize,
+    /// The best trial's niche.
     pub best_niche: u32,
+    /// The best trial's distance, m.
     pub best_m: f64,
 }
 
@@ -66,8 +79,11 @@ pub struct EndRecord {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "record", rename_all = "kebab-case")]
 pub enum LogRecord {
+    /// The first line: what the session is.
     Session(Header),
+    /// A trial, as it completed.
     Trial(TrialRecord),
+    /// The last line of a finished session.
     End(EndRecord),
 }
 
@@ -97,86 +113,49 @@ pub fn default_path() -> PathBuf {
 
 /// An open log, appended to record by record.
 pub struct SessionLog {
-    file: std::fs::File,
-    path: PathBuf,
+    log: Appender,
 }
 
 impl SessionLog {
     /// Starts a new log with its header; an existing file is never overwritten.
     pub fn create(path: &Path, header: &Header) -> Result<SessionLog> {
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(path)
-            .with_context(|| {
-                format!(
-                    "cannot create the session log {} (to continue a session there, use --resume)",
-                    path.display()
-                )
-            })?;
-        let mut log = SessionLog {
-            file,
-            path: path.to_path_buf(),
-        };
+        let log = Appender::create_new(path).with_context(|| {
+            format!(
+                "cannot create the session log {} (to continue a session there, use --resume)",
+                path.display()
+            )
+        })?;
+        let mut log = SessionLog { log };
         log.append(&LogRecord::Session(header.clone()))?;
         Ok(log)
     }
 
     /// Opens an existing log (already checked by [`read`]) for appending.
     pub fn reopen(path: &Path) -> Result<SessionLog> {
-        let file = std::fs::OpenOptions::new()
-            .append(true)
-            .open(path)
+        let log = Appender::open(path)
             .with_context(|| format!("cannot open the session log {}", path.display()))?;
-        Ok(SessionLog {
-            file,
-            path: path.to_path_buf(),
-        })
+        Ok(SessionLog { log })
     }
 
     /// Appends one record and syncs it to disk.
     pub fn append(&mut self, record: &LogRecord) -> std::io::Result<()> {
-        let mut line = serde_json::to_string(record)?;
-        line.push('\n');
-        self.file
-            .write_all(line.as_bytes())
-            .and_then(|()| self.file.sync_data())
-            .map_err(|e| {
-                std::io::Error::new(
-                    e.kind(),
-                    format!("cannot write the session log {}: {e}", self.path.display()),
-                )
-            })
+        self.log.append(record)
     }
 }
 
 /// Reads a log: its header, its trials, and whether it has an end record. A torn last line is
 /// cut off the file (with a warning) so appending continues cleanly.
 pub fn read(path: &Path) -> Result<(Header, Vec<TrialRecord>, bool)> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the session log {}", path.display()))?;
-    let mut lines: Vec<&str> = text.split_inclusive('\n').collect();
-    if let Some(last) = lines.last() {
-        if !last.ends_with('\n') {
-            eprintln!(
-                "warning: the last line of {} was cut off mid-write; its trial will run again",
-                path.display()
-            );
-            lines.pop();
-            gaitmap_common::util::files::write_atomic(path, lines.concat().as_bytes())
-                .with_context(|| format!("cannot repair {}", path.display()))?;
-        }
+    let read = jsonl::read_repairing::<LogRecord>(path, "a session record")?;
+    if read.dropped_torn_line {
+        eprintln!(
+            "warning: the last line of {} was cut off mid-write; its trial will run again",
+            path.display()
+        );
     }
     let mut header = None;
     let (mut trials, mut finished) = (Vec::new(), false);
-    for (n, line) in lines.iter().enumerate() {
-        let record: LogRecord = serde_json::from_str(line).with_context(|| {
-            format!(
-                "line {} of the session log {} is not a session record",
-                n + 1,
-                path.display()
-            )
-        })?;
+    for (n, record) in read.records.into_iter().enumerate() {
         match (record, &header) {
             (LogRecord::Session(h), None) if n == 0 => {
                 if h.version != VERSION {

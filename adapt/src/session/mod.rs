@@ -8,129 +8,53 @@ pub mod log;
 pub mod report;
 
 use crate::manual::Operator;
-use crate::map_source::MapArgs;
+use crate::map_source::MapSource;
 use crate::replay::write_replay;
 use anyhow::{bail, Result};
-use clap::Args;
 use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
 use gaitmap_common::hexapod::gaits::ReferenceGait;
 use gaitmap_common::hexapod::genome::Genome;
 use gaitmap_common::mboa::driver::{self, Ending, Event, Replayed, SimRunner, TrialRunner};
-use gaitmap_common::mboa::{AdaptationMap, Bonus, GpInputs, Mboa, MboaSettings, Preset, StopTest};
+use gaitmap_common::mboa::{AdaptationMap, Mboa, MboaSettings, Preset};
 use gaitmap_common::sim::{SimSettings, Simulator};
 use gaitmap_common::util::parallel;
-use log::{EvaluatorKind, Header, LogRecord, SessionLog, TrialRecord};
+pub use log::EvaluatorKind;
+use log::{Header, LogRecord, SessionLog, TrialRecord};
 use report::SessionReport;
-use serde::de::DeserializeOwned;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Parses a setting's value by its serde name (`variance`, `after-update`, ...).
-fn by_name<T: DeserializeOwned>(text: &str) -> Result<T, String> {
-    serde_json::from_value(serde_json::Value::String(text.to_string())).map_err(|e| e.to_string())
-}
-
-/// M-BOA's settings: a preset, and any setting overridden.
-#[derive(Args, Clone, Debug)]
-pub struct SettingsArgs {
-    /// mailer2021 (the code behind the GECCO 2021 numbers) or cully2015 (Nature 2015).
-    #[arg(long, default_value = "mailer2021", value_parser = by_name::<Preset>)]
-    pub preset: Preset,
-    /// Matern 5/2 length scale (rho) on the unit cube.
-    #[arg(long)]
-    pub length_scale: Option<f64>,
-    /// GP noise variance.
-    #[arg(long)]
-    pub noise_variance: Option<f64>,
-    /// Weight of the exploration bonus.
-    #[arg(long)]
-    pub kappa: Option<f64>,
-    /// Stop once the best trial reaches alpha x the best prediction.
-    #[arg(long)]
-    pub alpha: Option<f64>,
-    /// Exploration bonus: variance or deviation (standard deviation).
-    #[arg(long, value_parser = by_name::<Bonus>)]
-    pub bonus: Option<Bonus>,
-    /// GP inputs: centroid (the niche's) or descriptor (the elite's measured one).
-    #[arg(long, value_parser = by_name::<GpInputs>)]
-    pub inputs: Option<GpInputs>,
-    /// Most trials.
-    #[arg(long)]
-    pub trial_limit: Option<usize>,
-    /// When the alpha test looks at the predictions: before-update or after-update.
-    #[arg(long, value_parser = by_name::<StopTest>)]
-    pub stop_test: Option<StopTest>,
-}
-
-impl SettingsArgs {
-    /// The preset with the overrides applied.
-    pub fn settings(&self) -> Result<MboaSettings> {
-        let mut s = MboaSettings::preset(self.preset);
-        s.length_scale = self.length_scale.unwrap_or(s.length_scale);
-        s.noise_variance = self.noise_variance.unwrap_or(s.noise_variance);
-        s.kappa = self.kappa.unwrap_or(s.kappa);
-        s.alpha = self.alpha.unwrap_or(s.alpha);
-        s.bonus = self.bonus.unwrap_or(s.bonus);
-        s.inputs = self.inputs.unwrap_or(s.inputs);
-        s.trial_limit = self.trial_limit.unwrap_or(s.trial_limit);
-        s.stop_test = self.stop_test.unwrap_or(s.stop_test);
-        s.validate()?;
-        Ok(s)
-    }
-
-    /// Whether any single setting was given (a resumed session keeps its own).
-    fn overridden(&self) -> bool {
-        self.length_scale.is_some()
-            || self.noise_variance.is_some()
-            || self.kappa.is_some()
-            || self.alpha.is_some()
-            || self.bonus.is_some()
-            || self.inputs.is_some()
-            || self.trial_limit.is_some()
-            || self.stop_test.is_some()
-    }
-}
-
-/// Flags of `gaitmap-adapt run`.
-#[derive(Args)]
-pub struct RunArgs {
-    #[command(flatten)]
-    map: MapArgs,
-    /// Failed legs, e.g. `1,4` (legs 1-6 counter-clockwise from the left front); none by default.
-    #[arg(long, conflicts_with = "scenario")]
-    failed_legs: Option<FailedLegs>,
-    /// Adapt to every leg combination of a failure scenario (S0-S4), in simulation, on all cores.
-    #[arg(long, conflicts_with_all = ["log", "resume"])]
-    scenario: Option<Scenario>,
+/// What a session is to do: the command line's choices, checked.
+#[derive(Clone, Debug)]
+pub struct Request {
+    /// Where the map comes from.
+    pub map: MapSource,
+    /// The failed legs of a single session (none: the intact robot).
+    pub failed_legs: FailedLegs,
+    /// Adapt to every combination of this scenario instead (simulated, on all cores).
+    pub scenario: Option<Scenario>,
     /// Who measures each trial.
-    #[arg(long, value_enum, default_value = "sim")]
-    evaluator: EvaluatorKind,
-    #[command(flatten)]
-    settings: SettingsArgs,
-    /// Seconds per simulated trial (map performances are per 5 s).
-    #[arg(long, default_value_t = 5.0)]
-    duration: f64,
-    /// Append every trial to this JSON-lines log (default for manual sessions:
-    /// session-<unix time>.jsonl).
-    #[arg(long)]
-    log: Option<PathBuf>,
-    /// Continue the session in this log (give the same map; damage and settings come from the log).
-    #[arg(long, conflicts_with_all = ["failed_legs", "log"])]
-    resume: Option<PathBuf>,
+    pub evaluator: EvaluatorKind,
+    /// The preset the settings start from (named in the scenario table).
+    pub preset: Preset,
+    /// M-BOA's settings (a resumed session uses its log's instead).
+    pub settings: MboaSettings,
+    /// Seconds per simulated trial.
+    pub duration: f64,
+    /// Append every trial to this JSON-lines log (manual sessions get a default one).
+    pub log: Option<PathBuf>,
+    /// Continue the session in this log.
+    pub resume: Option<PathBuf>,
     /// Print the final report as JSON.
-    #[arg(long)]
-    json: bool,
-    /// Write a self-contained HTML page here that replays the best gait's walk in 3-D, simulated
-    /// under the session's damage (not with --scenario).
-    #[arg(long, conflicts_with = "scenario")]
-    replay: Option<PathBuf>,
-    /// Threads for --scenario (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    pub json: bool,
+    /// Write a 3-D replay of the best gait here.
+    pub replay: Option<PathBuf>,
+    /// Threads for a scenario.
+    pub threads: usize,
 }
 
-/// Runs `gaitmap-adapt run`.
-pub fn run(args: &RunArgs) -> Result<()> {
+/// Runs a session (or a scenario's sessions) and prints the report.
+pub fn run(args: &Request) -> Result<()> {
     if !(args.duration.is_finite() && args.duration > 0.0) {
         bail!(
             "--duration is {}: it must be a positive number of seconds",
@@ -146,9 +70,6 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let map = args.map.load()?;
     let (header, replay, log_path) = match &args.resume {
         Some(path) => {
-            if args.settings.overridden() {
-                bail!("a resumed session keeps the settings in its log: drop the setting flags");
-            }
             let (header, records, finished) = log::read(path)?;
             if header.map_hash != log::hex(map.hash()) {
                 bail!(
@@ -172,10 +93,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 map: args.map.label(),
                 map_hash: log::hex(map.hash()),
                 elites: map.len(),
-                failed_legs: args.failed_legs.unwrap_or_default().legs(),
+                failed_legs: args.failed_legs.legs(),
                 evaluator: args.evaluator,
                 duration_s: args.duration,
-                settings: args.settings.settings()?,
+                settings: args.settings,
             };
             let path = match (&args.log, args.evaluator) {
                 (Some(p), _) => Some(p.clone()),
@@ -249,7 +170,7 @@ fn single_session(
     header: Header,
     replay: &[TrialRecord],
     log: Option<(&mut SessionLog, &Path)>,
-    args: &RunArgs,
+    args: &Request,
 ) -> Result<()> {
     let map_flags = args.map.flags();
     let failed = failed_of(&header);
@@ -319,11 +240,11 @@ fn tripod_performance(header: &Header) -> Result<f64> {
 }
 
 /// One simulated session per combination of `scenario`, on all cores, and a table.
-fn scenario_sessions(args: &RunArgs, scenario: Scenario) -> Result<()> {
+fn scenario_sessions(args: &Request, scenario: Scenario) -> Result<()> {
     let map = args.map.load()?;
-    let settings = args.settings.settings()?;
+    let settings = args.settings;
     let combinations = scenario.combinations();
-    let threads = args.threads.unwrap_or_else(parallel::cores);
+    let threads = args.threads;
     let results =
         parallel::map_on_cores(&combinations, threads, |&failed| -> Result<SessionReport> {
             let sim = Simulator::new(SimSettings {
@@ -352,7 +273,7 @@ fn scenario_sessions(args: &RunArgs, scenario: Scenario) -> Result<()> {
         out,
         "scenario {scenario}, {} elites, M-BOA preset {}",
         map.len(),
-        serde_json::to_value(args.settings.preset)?
+        serde_json::to_value(args.preset)?
             .as_str()
             .unwrap_or_default()
     )?;

@@ -4,14 +4,15 @@
 //! checkpoint; `Prepared::drive` runs it. Nothing here knows the network.
 
 pub mod checkpoint;
-pub mod config;
 pub mod directory;
 mod generations;
 
 pub use generations::{LoopSettings, Outcome, Prepared, CHUNK_SIZE};
 pub mod live;
 pub mod progress;
-pub mod summary;
+
+/// The run directory's config and summary, shared with the tools that read run directories.
+pub use gaitmap_rundir::{config, summary};
 
 use anyhow::{bail, Context, Result};
 use config::RunConfig;

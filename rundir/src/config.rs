@@ -12,8 +12,9 @@ use std::path::Path;
 /// A named starting point for a run's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
-    /// 1,000 niches and 25,000 evaluations in batches of 200: a few minutes on a laptop (most
-    /// random genomes are infeasible or collide at once, so the random phase is cheap).
+    /// 200 niches and 10,000 evaluations in batches of 100: about 5 minutes on 2 cores, nearly
+    /// all of it spent on offspring (random genomes are cheap: most are infeasible or collide at
+    /// once, and 1 % of 200 niches is soon filled).
     Quick,
     /// The paper's 20,000-niche map: 40 M evaluations in batches of 2,390.
     #[value(name = "paper-20k")]
@@ -84,15 +85,15 @@ impl RunConfig {
         };
         match preset {
             Preset::Quick => RunConfig {
-                niches: 1_000,
+                niches: 200,
                 cvt_samples: 50_000,
                 engine: EngineConfig {
-                    batch_size: 200,
-                    budget: 25_000,
-                    dump_period: 5_000,
+                    batch_size: 100,
+                    budget: 10_000,
+                    dump_period: 2_000,
                     ..EngineConfig::default()
                 },
-                ..paper(1_000)
+                ..paper(200)
             },
             Preset::Paper20k => paper(20_000),
             Preset::Paper40k => paper(40_000),
@@ -135,10 +136,34 @@ impl RunConfig {
         Ok(self.engine.validate()?)
     }
 
+    /// What in these settings would make the run slow or futile, one line each.
+    pub fn warnings(&self) -> Vec<String> {
+        [self.dump_warning(), self.random_phase_warning()]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
+
+    /// Why breeding would start from a single elite, if it would: the random phase ends once
+    /// more than `random_init` of the niches hold an elite, and the SBX child of an elite with
+    /// itself is a copy of it, so such a run never leaves its first niche.
+    fn random_phase_warning(&self) -> Option<String> {
+        let niches = self.niches as f64;
+        (self.engine.random_init * niches < 1.0).then(|| {
+            format!(
+                "random_init is {} at {} niches: offspring would be bred from the first elite \
+                 alone, and SBX only copies it; consider --random-init {} or more",
+                self.engine.random_init,
+                self.niches,
+                (1e4 / niches).ceil() / 1e4
+            )
+        })
+    }
+
     /// Why the archive dumps would slow this run down, if they would: every dump writes each
     /// elite as text (about 12 us apiece, 0.5 s at 40,000 niches), so dumping more often than
     /// every two evaluations per niche costs more than the map build itself with fast tasks.
-    pub fn dump_warning(&self) -> Option<String> {
+    fn dump_warning(&self) -> Option<String> {
         let enough = 2 * self.niches as u64;
         (self.engine.dump_period < enough && self.engine.budget > self.engine.dump_period).then(
             || {
@@ -190,16 +215,33 @@ mod tests {
     #[test]
     fn frequent_dumps_of_a_big_map_are_flagged_and_the_presets_are_not() {
         for preset in [Preset::Quick, Preset::Paper20k, Preset::Paper40k] {
-            assert_eq!(RunConfig::preset(preset).dump_warning(), None, "{preset:?}");
+            let warnings = RunConfig::preset(preset).warnings();
+            assert!(warnings.is_empty(), "{preset:?}: {warnings:?}");
         }
         let mut c = RunConfig::preset(Preset::Quick);
         c.niches = 40_000;
         let warning = c
             .dump_warning()
-            .expect("5,000 at 40,000 niches is too often");
+            .expect("2,000 at 40,000 niches is too often");
         assert!(warning.contains("--dump-period 80000"), "{warning}");
-        c.engine.budget = 4_000;
+        c.engine.budget = 2_000;
         assert_eq!(c.dump_warning(), None, "no dump before the end");
+    }
+
+    #[test]
+    fn a_random_phase_that_would_leave_a_single_elite_to_breed_from_is_flagged() {
+        let mut c = RunConfig::preset(Preset::Quick);
+        c.niches = 300;
+        c.engine.random_init = 0.001;
+        let warning = c.random_phase_warning().expect("0.001 of 300 is no elite");
+        assert!(warning.contains("--random-init 0.0034"), "{warning}");
+        c.engine.random_init = 0.0034;
+        assert_eq!(
+            c.random_phase_warning(),
+            None,
+            "1.02 elites: breeding starts at 2"
+        );
+        assert_eq!(c.warnings(), Vec::<String>::new());
     }
 
     #[test]
@@ -208,7 +250,7 @@ mod tests {
         c.cvt_samples = 10;
         assert_eq!(
             c.validate().unwrap_err().to_string(),
-            "cvt_samples (10) must be at least niches (1000)"
+            "cvt_samples (10) must be at least niches (200)"
         );
         let err = toml::from_str::<RunConfig>("task = \"hexapod\"\nniches = 10\nbogus = 1\n")
             .unwrap_err();

@@ -1,7 +1,7 @@
 //! `gaitmap-adapt eval`: one simulated evaluation of a gait (JSON out, optional per-step trace),
 //! or every damage combination of a scenario (a table), run on all cores.
 
-use crate::gait::{GaitChoice, InfeasibleGait};
+use crate::cli::gait::{GaitChoice, InfeasibleGait};
 use crate::replay::Recorder;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -13,6 +13,7 @@ use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// Flags of `gaitmap-adapt eval`.
 #[derive(Args)]
 pub struct EvalArgs {
     #[command(flatten)]
@@ -44,6 +45,7 @@ fn evaluation_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
+/// Evaluates the gait (or a scenario's combinations) and prints the result.
 pub fn run(args: &EvalArgs) -> Result<()> {
     let genome = args.gait.genome()?;
     let settings = SimSettings {

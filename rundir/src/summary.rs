@@ -2,7 +2,7 @@
 //! `gaitmap-experiments` (which finds a map's final archive and size through it) through this
 //! same type, so writer and reader cannot drift apart.
 
-use super::config::Scheduling;
+use crate::config::Scheduling;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

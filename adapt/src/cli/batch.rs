@@ -12,6 +12,7 @@ use gaitmap_common::util::files::write_or_print;
 use gaitmap_common::util::parallel::map_on_cores;
 use std::path::PathBuf;
 
+/// Flags of `gaitmap-adapt batch`.
 #[derive(Args)]
 pub struct BatchArgs {
     /// The genomes: one a line, 32 genes comma-separated or as a JSON array; blank lines and
@@ -31,6 +32,7 @@ pub struct BatchArgs {
     out: Option<PathBuf>,
 }
 
+/// Evaluates every genome of the file and writes one JSON line each.
 pub fn run(args: &BatchArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.genomes)
         .with_context(|| format!("cannot read the genomes {}", args.genomes.display()))?;

@@ -1,0 +1,9 @@
+//! What a run directory promises its readers: `config.toml`, the settings a map was built with
+//! (presets, TOML, validation), and `summary.json`, what a finished run reports. The master
+//! writes both and `gaitmap-experiments` reads them through these same types, without
+//! depending on the master's network stack.
+
+#![warn(missing_docs)]
+
+pub mod config;
+pub mod summary;
