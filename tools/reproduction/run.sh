@@ -7,7 +7,8 @@
 #   tools/reproduction/run.sh [DIR]          (default DIR: reproduction)
 #
 # BIN names the directory of the release binaries (default target/release); SIZES, REPEATS,
-# BUDGET and BATCH change the scale (see REPRODUCTION.md for why these values).
+# BUDGET and BATCH change the scale (see REPRODUCTION.md for why these values); FLAGS adds
+# flags to every map's `gaitmap-master run` (e.g. FLAGS="--duration 1" for a smoke test).
 set -eu
 
 DIR=${1:-reproduction}
@@ -16,6 +17,7 @@ SIZES=${SIZES:-100,200}
 REPEATS=${REPEATS:-3}
 BUDGET=${BUDGET:-10000}
 BATCH=${BATCH:-12}
+FLAGS=${FLAGS:-}
 E="$BIN/gaitmap-experiments"
 
 mkdir -p "$DIR"
@@ -30,7 +32,7 @@ step() {
 }
 
 step "$E" maps "$DIR" --sizes "$SIZES" --repeats "$REPEATS" -- \
-    --budget "$BUDGET" --batch-size "$BATCH" --scheduling pipelined
+    --budget "$BUDGET" --batch-size "$BATCH" --scheduling pipelined $FLAGS
 step "$E" adapt "$DIR" --preset mailer2021
 step "$E" adapt "$DIR" --preset cully2015
 step "$E" stats "$DIR"

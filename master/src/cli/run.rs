@@ -40,6 +40,10 @@ pub struct RunArgs {
     /// Genomes per generation.
     #[arg(long)]
     batch_size: Option<usize>,
+    /// Random genomes are bred while at most this share of the niches holds an elite
+    /// (the paper: 0.01).
+    #[arg(long)]
+    random_init: Option<f64>,
     /// Evaluations between archive dumps (archive_N.dat; the final one is always written).
     #[arg(long)]
     dump_period: Option<u64>,
@@ -147,6 +151,9 @@ impl RunArgs {
         }
         if let Some(batch) = self.batch_size {
             config.engine.batch_size = batch;
+        }
+        if let Some(share) = self.random_init {
+            config.engine.random_init = share;
         }
         if let Some(period) = self.dump_period {
             config.engine.dump_period = period;

@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""Part B of REPRODUCTION.md: the adaptation claims at a scale that decides them. Its maps take
+longer than a session, so every finished map and every adaptation record is committed as it
+comes, and any later session (or reader) rebuilds the experiment directory from them.
+
+    python3 tools/reproduction/part_b.py collect EXP --commit C [--into DIR]
+    python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
+
+`collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
+`adapt` leave) every finished map (one with summary.json): config.toml, log.dat, summary.json,
+the final archive (gzipped) and map.json (the commit whose binaries built it); and the
+adaptation records of each M-BOA preset. Checkpoints and centroids are not copied: the config
+regenerates the centroids. `restore` writes that data back as an experiment directory (the
+archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gaitmap-experiments
+adapt`, `stats` and `figures` and `report.py` run on it as on the original. Default DIR:
+reproduction-data/adaptation. Standard library only.
+"""
+
+import argparse
+import gzip
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+DATA = os.path.join(ROOT, "reproduction-data", "adaptation")
+MAP_FILES = ["config.toml", "log.dat", "summary.json"]
+RECORDS = ["adaptation/records.jsonl", "adaptation-cully2015/records.jsonl"]
+
+
+def config_values(path):
+    """The `key = value` lines of a config.toml (sections flattened; values as text)."""
+    with open(path) as f:
+        return dict(line.strip().split(" = ", 1) for line in f if " = " in line)
+
+
+def gzip_file(src, dst):
+    with open(src, "rb") as i, gzip.open(dst, "wb") as o:
+        shutil.copyfileobj(i, o)
+
+
+def gunzip_file(src, dst):
+    with gzip.open(src, "rb") as i, open(dst, "wb") as o:
+        shutil.copyfileobj(i, o)
+
+
+def collect(args):
+    maps = os.path.join(args.exp, "maps")
+    collected = 0
+    for name in sorted(os.listdir(maps)):
+        run = os.path.join(maps, name)
+        summary_path = os.path.join(run, "summary.json")
+        if not os.path.exists(summary_path):
+            print(f"{name}: not finished, left out")
+            continue
+        out = os.path.join(args.into, "maps", name)
+        os.makedirs(out, exist_ok=True)
+        for file in MAP_FILES:
+            shutil.copyfile(os.path.join(run, file), os.path.join(out, file))
+        with open(summary_path) as f:
+            summary = json.load(f)
+        archive = summary["final_archive"]
+        for old in os.listdir(out):
+            if old.startswith("archive_") and old != archive + ".gz":
+                os.remove(os.path.join(out, old))
+        gzip_file(os.path.join(run, archive), os.path.join(out, archive + ".gz"))
+        meta_path = os.path.join(out, "map.json")
+        # A map collected before keeps the commit that built it.
+        commit = args.commit
+        if os.path.exists(meta_path):
+            with open(meta_path) as f:
+                commit = json.load(f)["commit"]
+        with open(meta_path, "w") as f:
+            json.dump({"commit": commit, "archive": archive + ".gz", "cores": args.cores}, f, indent=1)
+            f.write("\n")
+        collected += 1
+        print(f"{name}: {archive}, {summary['elites']} elites, {summary['wall_seconds_this_session']:.0f} s")
+    for records in RECORDS:
+        src = os.path.join(args.exp, records)
+        if os.path.exists(src):
+            dst = os.path.join(args.into, records)
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            shutil.copyfile(src, dst)
+            with open(src) as f:
+                print(f"{records}: {sum(1 for _ in f)} cases")
+    print(f"{collected} finished maps in {args.into}")
+
+
+def restore(args):
+    maps = os.path.join(args.source, "maps")
+    if not os.path.isdir(maps):
+        sys.exit(f"{args.source} holds no collected maps")
+    for name in sorted(os.listdir(maps)):
+        src, dst = os.path.join(maps, name), os.path.join(args.exp, "maps", name)
+        if os.path.exists(os.path.join(dst, "summary.json")):
+            print(f"{name}: already in {args.exp}")
+            continue
+        os.makedirs(dst, exist_ok=True)
+        for file in MAP_FILES:
+            shutil.copyfile(os.path.join(src, file), os.path.join(dst, file))
+        with open(os.path.join(src, "map.json")) as f:
+            archive = json.load(f)["archive"]
+        gunzip_file(os.path.join(src, archive), os.path.join(dst, archive[:-len(".gz")]))
+        config = config_values(os.path.join(src, "config.toml"))
+        niches, samples, seed = config["niches"], config["cvt_samples"], config["cvt_seed"]
+        centroids = os.path.join(dst, f"centroids_{niches}_6.dat")
+        subprocess.run([os.path.join(args.bin, "gaitmap-master"), "cvt", "--niches", niches,
+                        "--samples", samples, "--seed", seed, "--out", centroids], check=True)
+        print(f"{name}: restored")
+    for records in RECORDS:
+        src = os.path.join(args.source, records)
+        if os.path.exists(src):
+            dst = os.path.join(args.exp, records)
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            shutil.copyfile(src, dst)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("collect", help="copy finished maps and adaptation records into the data folder")
+    c.add_argument("exp")
+    c.add_argument("--commit", required=True, help="the commit whose binaries built the new maps")
+    c.add_argument("--cores", type=int, default=os.cpu_count())
+    c.add_argument("--into", default=DATA)
+    r = sub.add_parser("restore", help="rebuild an experiment directory from the data folder")
+    r.add_argument("exp")
+    r.add_argument("--from", dest="source", default=DATA)
+    r.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
+    args = ap.parse_args()
+    {"collect": collect, "restore": restore}[args.command](args)
+
+
+if __name__ == "__main__":
+    main()
