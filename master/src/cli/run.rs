@@ -3,12 +3,12 @@
 
 use super::access::AccessArgs;
 use crate::launch::{launch, Services};
-use crate::run::config::{Preset, RunConfig, Scheduling, Task};
 use crate::run::{LoopSettings, Outcome};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use gaitmap_common::qd::cvt::reference_file_name;
 use gaitmap_common::sim::reference::TRIPOD_SPEED;
+use gaitmap_rundir::config::{Preset, RunConfig, Scheduling, Task};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;

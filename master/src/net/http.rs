@@ -8,9 +8,9 @@
 
 use crate::coordinator::Coordinator;
 use crate::net::source::MapSource;
-use crate::run::config::Scheduling;
 use anyhow::{Context, Result};
 use gaitmap_proto::token::Token;
+use gaitmap_rundir::config::Scheduling;
 use http_body_util::Full;
 use hyper::body::Bytes;
 use hyper::{Request, Response, StatusCode};

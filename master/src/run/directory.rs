@@ -2,13 +2,13 @@
 //! the reference text format, checkpoints and a summary, each written so that a crash never
 //! leaves a torn file (the log is appended line by line; everything else is replaced atomically).
 
-use super::config::RunConfig;
-use super::summary::{Summary, SUMMARY_FILE};
 use anyhow::{bail, Context, Result};
 use gaitmap_common::qd::archive::Archive;
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids};
 use gaitmap_common::util::files::write_atomic;
 use gaitmap_common::util::hash::Fnv1a;
+use gaitmap_rundir::config::RunConfig;
+use gaitmap_rundir::summary::{Summary, SUMMARY_FILE};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -4,14 +4,14 @@
 //! starts a run puts the services around its map and coordinator (the launch module).
 
 use super::checkpoint;
-use super::config::RunConfig;
 use super::directory::RunDir;
 use super::live::LiveMap;
 use super::progress::GenerationProgress;
-use super::summary::Summary;
 use crate::coordinator::{local_worker, Coordinator};
 use anyhow::Result;
 use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
+use gaitmap_rundir::config::RunConfig;
+use gaitmap_rundir::summary::Summary;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -295,8 +295,8 @@ impl Loop<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::config::{Preset, Scheduling, Task};
     use super::*;
+    use gaitmap_rundir::config::{Preset, Scheduling, Task};
 
     #[test]
     fn the_next_generation_goes_out_before_the_last_one_is_logged_and_checkpointed() {

@@ -11,15 +11,12 @@ pub use generations::{LoopSettings, Outcome, Prepared, CHUNK_SIZE};
 pub mod live;
 pub mod progress;
 
-/// The run directory's config and summary, shared with the tools that read run directories.
-pub use gaitmap_rundir::{config, summary};
-
 use anyhow::{bail, Context, Result};
-use config::RunConfig;
 use directory::RunDir;
 use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::MapElites;
 use gaitmap_common::sim::{SimSettings, Simulator};
+use gaitmap_rundir::config::RunConfig;
 use generations::Start;
 use progress::CvtReporter;
 use std::path::Path;
