@@ -73,24 +73,13 @@ pub fn run(args: &BatchArgs) -> Result<()> {
 /// collided, infeasible or non-finite), `step` the physics step (from 0) after which the run
 /// stopped, `parts` what touched.
 fn outcome_json(line: usize, e: &Evaluation, duration: f64) -> serde_json::Value {
-    let (outcome, step, parts) = match &e.termination {
-        Termination::Completed => ("completed", None, vec![]),
-        Termination::Infeasible(_) => ("infeasible", None, vec![]),
-        Termination::RobotCollision {
-            step,
-            first,
-            second,
-        } => (
-            "collided",
-            Some(*step),
-            vec![first.describe(), second.describe()],
-        ),
-        Termination::BodyGround { step, part } => (
-            "collided",
-            Some(*step),
-            vec![part.describe(), "the ground".into()],
-        ),
-        Termination::NonFinite { step } => ("non-finite", Some(*step), vec![]),
+    let (outcome, step) = e.termination.outcome();
+    let parts = match &e.termination {
+        Termination::RobotCollision { first, second, .. } => {
+            vec![first.describe(), second.describe()]
+        }
+        Termination::BodyGround { part, .. } => vec![part.describe(), "the ground".into()],
+        _ => vec![],
     };
     serde_json::json!({
         "line": line,

@@ -93,6 +93,19 @@ impl Termination {
     pub fn is_valid(&self) -> bool {
         matches!(self, Termination::Completed)
     }
+
+    /// The class a fidelity comparison counts (`completed`, `collided`, `infeasible` or
+    /// `non-finite`) and the physics step (from 0) after which the run stopped, if it did.
+    pub fn outcome(&self) -> (&'static str, Option<usize>) {
+        match self {
+            Termination::Completed => ("completed", None),
+            Termination::Infeasible(_) => ("infeasible", None),
+            Termination::RobotCollision { step, .. } | Termination::BodyGround { step, .. } => {
+                ("collided", Some(*step))
+            }
+            Termination::NonFinite { step } => ("non-finite", Some(*step)),
+        }
+    }
 }
 
 impl fmt::Display for Termination {

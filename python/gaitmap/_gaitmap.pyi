@@ -1,0 +1,74 @@
+from os import PathLike
+from typing import Optional, Sequence, TypedDict, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, PathLike[str]]
+
+class Evaluations:
+    """The results of `evaluate`, one entry per genome, in the genomes' order."""
+
+    speed: npt.NDArray[np.float64]
+    """Metres per second walked along x (0 unless the walk completed)."""
+    performance: npt.NDArray[np.float64]
+    """Metres walked along x in the evaluation (the map's performance)."""
+    duty_factors: npt.NDArray[np.float64]
+    """(n, 6): the share of steps each foot touched the ground (zeros unless completed)."""
+    outcome: list[str]
+    """How each walk ended: "completed", "collided", "infeasible" or "non-finite"."""
+    step: npt.NDArray[np.int64]
+    """The physics step (from 0) after which a walk stopped; -1 for one that did not."""
+    def __len__(self) -> int: ...
+
+def evaluate(
+    genomes: npt.ArrayLike,
+    *,
+    failed_legs: Sequence[int] = (),
+    duration: float = 5.0,
+    threads: Optional[int] = None,
+) -> Evaluations:
+    """Walks an (n, 32) array of genomes: the map-building evaluation without failed legs (any
+    self-collision or body-ground contact ends it), the damaged robot with them (legs 1-6)."""
+
+def cvt(
+    k: int, samples: int, seed: int, *, dim: int = 6, threads: Optional[int] = None
+) -> npt.NDArray[np.float64]:
+    """The (k, dim) centroids `gaitmap-master cvt --niches k --samples N --seed S` computes."""
+
+class Map:
+    """A behaviour-performance map; every array lists the filled niches in ascending order."""
+
+    @staticmethod
+    def load(path: _Path, centroids: Optional[_Path] = None) -> "Map":
+        """Reads a binary gaitmap archive or a reference text map (with its centroid file its
+        niches get their CVT numbers; without, they are numbered by line)."""
+    def save(self, path: _Path, format: str = "text") -> None:
+        """Writes the map atomically: "text" (45 columns) or "binary" (needs the whole CVT)."""
+    def __len__(self) -> int: ...
+    niche_count: int
+    niches: npt.NDArray[np.uint32]
+    performance: npt.NDArray[np.float64]
+    centroids: npt.NDArray[np.float64]
+    descriptors: npt.NDArray[np.float64]
+    genomes: npt.NDArray[np.float64]
+    cvt_centroids: Optional[npt.NDArray[np.float64]]
+
+class Trial(TypedDict):
+    candidate: int
+    niche: int
+    genome: npt.NDArray[np.float64]
+    predicted: float
+
+class Mboa:
+    """M-BOA over a map: the decisions of `gaitmap-adapt run`, one trial at a time."""
+
+    def __init__(self, map: Map, preset: str = "mailer2021") -> None: ...
+    def ask(self) -> Optional[Trial]:
+        """The next trial, or None once the search has stopped."""
+    def tell(self, measured: float) -> None:
+        """What the trial asked for walked: metres, in a trial as long as the map's evaluations."""
+    stopped: bool
+    stop_reason: Optional[str]
+    trials: list[tuple[int, int, float]]
+    def best(self) -> Optional[tuple[int, int, float]]: ...

@@ -1,0 +1,187 @@
+"""The Python package against the command lines it stands beside: the same bits, the same
+decisions, the same messages. Needs the release binaries (GAITMAP_BIN, default target/release
+of the repository), as CI builds them before it builds the wheel."""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gaitmap
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("GAITMAP_BIN", ROOT / "target" / "release"))
+
+
+def run(*args):
+    done = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def refused(*args):
+    done = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+    assert done.returncode != 0
+    return done.stderr
+
+
+@pytest.fixture(scope="module")
+def small_map(tmp_path_factory):
+    """A 100-niche map of 1-s walks built by gaitmap-master: (archive, centroid file)."""
+    d = tmp_path_factory.mktemp("map")
+    run(BIN / "gaitmap-master", "run", "--niches", "100", "--budget", "8000", "--batch-size",
+        "200", "--duration", "1", "--out", d / "run", "--cvt-cache", d / "cache", "--no-http")
+    return d / "run" / "archive_8000.dat", d / "run" / "centroids_100_6.dat"
+
+
+def batch(tmp_path, genomes, *flags):
+    """gaitmap-adapt batch's JSON lines for `genomes`."""
+    path = tmp_path / "genomes.csv"
+    path.write_text("".join(",".join(repr(float(g)) for g in row) + "\n" for row in genomes))
+    out = run(BIN / "gaitmap-adapt", "batch", path, *flags)
+    return [json.loads(line) for line in out.splitlines()]
+
+
+@pytest.mark.parametrize("failed", [(), (1, 4)])
+def test_evaluate_gives_the_command_lines_bits(tmp_path, small_map, failed):
+    walkers = gaitmap.Map.load(small_map[0]).genomes
+    genomes = np.vstack([np.random.default_rng(7).random((60, 32)), walkers])
+    flags = ["--duration", "1"] + (["--failed-legs", ",".join(map(str, failed))] if failed else [])
+    expected = batch(tmp_path, genomes, *flags)
+    got = gaitmap.evaluate(genomes, failed_legs=failed, duration=1.0)
+    assert len(got) == len(expected) == len(genomes)
+    assert got.outcome == [e["outcome"] for e in expected]
+    assert list(got.step) == [-1 if e["step"] is None else e["step"] for e in expected]
+    assert list(got.speed) == [e["speed_m_per_s"] for e in expected]
+    assert got.duty_factors.tolist() == [e["descriptor"] for e in expected]
+    assert np.all(got.performance == got.speed * 1.0)
+    # Without failed legs the map's own elites walk as they did when the map was built.
+    if not failed:
+        assert "completed" in got.outcome and "infeasible" in got.outcome
+        walked = got.performance[60:]
+        assert walked.tolist() == gaitmap.Map.load(small_map[0]).performance.tolist()
+
+
+def test_evaluate_with_one_thread_or_many_gives_the_same():
+    genomes = np.random.default_rng(3).random((40, 32))
+    one = gaitmap.evaluate(genomes, threads=1, duration=0.5)
+    two = gaitmap.evaluate(genomes, threads=2, duration=0.5)
+    assert one.outcome == two.outcome and one.speed.tolist() == two.speed.tolist()
+
+
+def test_bad_input_is_refused_with_the_command_lines_message(tmp_path):
+    short = ",".join(["0.5"] * 31)
+    cli = refused(BIN / "gaitmap-adapt", "eval", "--genome", short)
+    with pytest.raises(ValueError) as err:
+        gaitmap.evaluate(np.full((2, 31), 0.5))
+    reason = str(err.value).split(": ", 1)[1]
+    assert str(err.value).startswith("genome 0: ") and reason in cli, (err.value, cli)
+
+    cli = refused(BIN / "gaitmap-adapt", "eval", "tripod", "--failed-legs", "7")
+    with pytest.raises(ValueError) as err:
+        gaitmap.evaluate(np.full((1, 32), 0.5), failed_legs=[7])
+    assert str(err.value) in cli and "leg 7" in str(err.value)
+
+    junk = tmp_path / "junk.dat"
+    junk.write_text("this is not a map\n")
+    cli = refused(BIN / "gaitmap-adapt", "run", "--map", junk, "--failed-legs", "1")
+    with pytest.raises(ValueError) as err:
+        gaitmap.Map.load(junk)
+    assert str(err.value) in cli, (err.value, cli)
+
+
+def test_cvt_equals_the_masters_centroid_file(tmp_path):
+    path = tmp_path / "c.dat"
+    run(BIN / "gaitmap-master", "cvt", "--niches", "200", "--samples", "20000", "--seed", "5",
+        "--out", path)
+    expected = [[float(v) for v in line.split()] for line in path.read_text().splitlines()]
+    got = gaitmap.cvt(200, 20000, 5)
+    assert got.shape == (200, 6)
+    assert got.tolist() == expected
+
+
+def test_a_map_reads_into_arrays_and_writes_back_byte_for_byte(tmp_path, small_map):
+    archive, centroids = small_map
+    text = np.loadtxt(archive, ndmin=2)
+    plain = gaitmap.Map.load(archive)
+    whole = gaitmap.Map.load(archive, centroids)
+    assert len(plain) == len(whole) == len(text) > 5
+    assert plain.cvt_centroids is None and whole.cvt_centroids.shape == (100, 6)
+    assert whole.niche_count == 100 and plain.niche_count == len(text)
+    # Rows in niche order; the file lists them in the order they were filled.
+    by_centroid = {tuple(row[1:7]): row for row in text}
+    for m in (plain, whole):
+        rows = np.array([by_centroid[tuple(c)] for c in m.centroids])
+        assert m.performance.tolist() == rows[:, 0].tolist()
+        assert m.descriptors.tolist() == rows[:, 7:13].tolist()
+        assert m.genomes.tolist() == rows[:, 13:].tolist()
+    assert whole.cvt_centroids[whole.niches].tolist() == whole.centroids.tolist()
+
+    whole.save(tmp_path / "again.dat")
+    assert (tmp_path / "again.dat").read_bytes() == archive.read_bytes()
+    whole.save(tmp_path / "map.bin", format="binary")
+    binary = gaitmap.Map.load(tmp_path / "map.bin")
+    assert binary.niches.tolist() == whole.niches.tolist()
+    assert binary.genomes.tolist() == whole.genomes.tolist()
+    with pytest.raises(ValueError, match="centroid file"):
+        plain.save(tmp_path / "no.bin", format="binary")
+
+
+@pytest.mark.parametrize("preset", ["mailer2021", "cully2015"])
+def test_mboa_decides_as_gaitmap_adapt_does(small_map, preset):
+    archive, centroids = small_map
+    report = json.loads(run(BIN / "gaitmap-adapt", "run", "--map", archive, "--centroids",
+                            centroids, "--failed-legs", "1,4", "--duration", "1", "--preset",
+                            preset, "--json"))
+    mboa = gaitmap.Mboa(gaitmap.Map.load(archive, centroids), preset=preset)
+    while (trial := mboa.ask()) is not None:
+        assert mboa.ask()["candidate"] == trial["candidate"], "asking twice gives the same trial"
+        walked = gaitmap.evaluate(trial["genome"][None, :], failed_legs=[1, 4], duration=1.0)
+        mboa.tell(float(walked.performance[0]))
+    assert mboa.stopped and mboa.stop_reason == report["stop_text"]
+    assert [(c, n, m) for c, n, m in mboa.trials] == [
+        (t["candidate"], t["niche"], t["measured"]) for t in report["all_trials"]]
+    assert mboa.best()[1] == report["best"]["niche"]
+    with pytest.raises(ValueError, match="ask"):
+        mboa.tell(0.1)
+
+
+def test_mboa_refuses_what_it_cannot_use(small_map):
+    with pytest.raises(ValueError, match="preset"):
+        gaitmap.Mboa(gaitmap.Map.load(small_map[0]), preset="nature2016")
+    mboa = gaitmap.Mboa(gaitmap.Map.load(small_map[0]))
+    mboa.ask()
+    with pytest.raises(ValueError, match="finite"):
+        mboa.tell(float("nan"))
+
+
+def test_pyribs_fills_a_cvt_archive_of_gaitmaps_centroids_with_gaitmaps_evaluations(small_map):
+    ribs = pytest.importorskip("ribs")
+    from ribs.archives import CVTArchive
+    from ribs.emitters import GaussianEmitter
+    from ribs.schedulers import Scheduler
+
+    map_ = gaitmap.Map.load(*small_map)
+    archive = CVTArchive(solution_dim=32, centroids=map_.cvt_centroids, ranges=[(0.0, 1.0)] * 6)
+    emitters = [GaussianEmitter(archive, sigma=0.05, initial_solutions=map_.genomes,
+                                bounds=[(0.0, 1.0)] * 32, batch_size=100, seed=1)]
+    scheduler = Scheduler(archive, emitters)
+    for _ in range(10):
+        solutions = scheduler.ask()
+        walked = gaitmap.evaluate(solutions, duration=1.0)
+        scheduler.tell(walked.performance, walked.duty_factors)
+    assert len(archive) > 5
+    assert archive.stats.obj_max > 0, "the archive's best gait walks"
+
+    # A finished gaitmap map in a pyribs archive over the same centroids: the same niches.
+    loaded = CVTArchive(solution_dim=32, centroids=map_.cvt_centroids, ranges=[(0.0, 1.0)] * 6)
+    loaded.add(map_.genomes, map_.performance, map_.descriptors)
+    data = loaded.data()
+    assert len(loaded) == len(map_)
+    assert sorted(data["objective"].tolist()) == sorted(map_.performance.tolist())
+    indices = loaded.index_of(map_.descriptors)
+    assert len(set(indices.tolist())) == len(map_)
+    assert ribs.__version__ == "0.12.0"
