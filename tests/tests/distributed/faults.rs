@@ -1,9 +1,32 @@
 //! Workers that die and clients that send garbage: nothing is lost and the run goes on.
 
 use super::{fingerprint, finish, local_run, read, remote_master, run_flags, worker, RUN_TIMEOUT};
-use gaitmap_e2e::{free_port, scratch, Process};
+use gaitmap_e2e::{free_port, http_get, scratch, Process};
 use gaitmap_proto as pb;
 use std::time::Duration;
+
+/// The port of the live map page the master announced in its log.
+fn live_page_port(log: &std::path::Path) -> u16 {
+    let text = String::from_utf8_lossy(&read(log)).into_owned();
+    text.split("live map page: http://127.0.0.1:")
+        .nth(1)
+        .and_then(|rest| rest.split('/').next())
+        .and_then(|port| port.parse().ok())
+        .unwrap_or_else(|| panic!("the master announced no page:\n{text}"))
+}
+
+/// Whether the worker called `name` holds chunks now, by the master's /status.
+fn holds_chunks(http: u16, name: &str) -> bool {
+    let Some((200, body)) = http_get(http, "/status") else {
+        return false;
+    };
+    let status: serde_json::Value = serde_json::from_str(&body).unwrap_or_default();
+    status["worker_list"].as_array().is_some_and(|workers| {
+        workers
+            .iter()
+            .any(|w| w["name"] == name && w["leased_chunks"].as_u64().unwrap_or(0) > 0)
+    })
+}
 
 #[test]
 fn a_killed_worker_loses_no_evaluation() {
@@ -27,8 +50,16 @@ fn a_killed_worker_loses_no_evaluation() {
         assert!(start.elapsed() < RUN_TIMEOUT, "the run made no progress");
         std::thread::sleep(Duration::from_millis(20));
     }
-    // Mid-generation (one takes seconds here), so the victim holds chunks.
-    std::thread::sleep(Duration::from_millis(500));
+    // Kill it while it holds chunks, as the master's /status shows them (a fixed wait was not
+    // enough on a loaded machine: the run could end first).
+    let http = live_page_port(&dir.join("master.log"));
+    while !holds_chunks(http, "victim") {
+        assert!(
+            start.elapsed() < RUN_TIMEOUT,
+            "the victim never held a chunk"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
     victim.kill();
     finish(&mut master, &dir);
     let master_log = String::from_utf8_lossy(&read(&dir.join("master.log"))).into_owned();
