@@ -38,13 +38,27 @@ def config_values(path):
 
 
 def gzip_file(src, dst):
-    with open(src, "rb") as i, gzip.open(dst, "wb") as o:
+    """Gzips without a timestamp, so collecting a map again leaves its committed file alone."""
+    with open(src, "rb") as i, open(dst, "wb") as raw, \
+            gzip.GzipFile(filename="", fileobj=raw, mode="wb", mtime=0) as o:
         shutil.copyfileobj(i, o)
 
 
 def gunzip_file(src, dst):
     with gzip.open(src, "rb") as i, open(dst, "wb") as o:
         shutil.copyfileobj(i, o)
+
+
+def copy_records(src_root, dst_root):
+    """Copies each M-BOA preset's adaptation records that `src_root` holds to `dst_root`."""
+    for records in RECORDS:
+        src = os.path.join(src_root, records)
+        if os.path.exists(src):
+            dst = os.path.join(dst_root, records)
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            shutil.copyfile(src, dst)
+            with open(src) as f:
+                print(f"{records}: {sum(1 for _ in f)} cases")
 
 
 def collect(args):
@@ -78,14 +92,7 @@ def collect(args):
             f.write("\n")
         collected += 1
         print(f"{name}: {archive}, {summary['elites']} elites, {summary['wall_seconds_this_session']:.0f} s")
-    for records in RECORDS:
-        src = os.path.join(args.exp, records)
-        if os.path.exists(src):
-            dst = os.path.join(args.into, records)
-            os.makedirs(os.path.dirname(dst), exist_ok=True)
-            shutil.copyfile(src, dst)
-            with open(src) as f:
-                print(f"{records}: {sum(1 for _ in f)} cases")
+    copy_records(args.exp, args.into)
     print(f"{collected} finished maps in {args.into}")
 
 
@@ -110,12 +117,7 @@ def restore(args):
         subprocess.run([os.path.join(args.bin, "gaitmap-master"), "cvt", "--niches", niches,
                         "--samples", samples, "--seed", seed, "--out", centroids], check=True)
         print(f"{name}: restored")
-    for records in RECORDS:
-        src = os.path.join(args.source, records)
-        if os.path.exists(src):
-            dst = os.path.join(args.exp, records)
-            os.makedirs(os.path.dirname(dst), exist_ok=True)
-            shutil.copyfile(src, dst)
+    copy_records(args.source, args.exp)
 
 
 def main():

@@ -40,17 +40,6 @@ fn expected() -> Vec<Expected> {
         .collect()
 }
 
-fn outcome(termination: &Termination) -> (&'static str, Option<usize>) {
-    match termination {
-        Termination::Completed => ("completed", None),
-        Termination::Infeasible(_) => ("infeasible", None),
-        Termination::RobotCollision { step, .. } | Termination::BodyGround { step, .. } => {
-            ("collided", Some(*step))
-        }
-        Termination::NonFinite { step } => ("non-finite", Some(*step)),
-    }
-}
-
 #[test]
 fn bred_offspring_end_their_walk_as_they_end_it_in_the_reference() {
     let sim = Simulator::new(SimSettings::default()).unwrap();
@@ -65,7 +54,7 @@ fn bred_offspring_end_their_walk_as_they_end_it_in_the_reference() {
     let (mut both_collided, mut same_step) = (0, 0);
     let (mut both_walked, mut same_speed, mut same_duty) = (0, 0, 0);
     for (case, e) in cases.iter().zip(&results) {
-        let (class, step) = outcome(&e.termination);
+        let (class, step) = e.termination.outcome();
         same_class += (class == case.outcome) as usize;
         walks_here_only += (class == "completed" && case.outcome == "collided") as usize;
         walks_there_only += (class == "collided" && case.outcome == "completed") as usize;
