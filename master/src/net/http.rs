@@ -60,16 +60,17 @@ impl Sources {
         let p = self.map.read();
         let stats = p.archive().stats();
         let run = self.run.as_ref();
-        let rate = run.zip(p.evaluations()).map(|(run, evaluations)| {
-            let elapsed = run.started.elapsed().as_secs_f64();
-            (evaluations - run.evaluations_at_start) as f64 / elapsed.max(1e-9)
-        });
-        let eta = run
+        // This session's pace and what is left at it (a run's map only).
+        let (rate, eta) = run
             .zip(p.evaluations())
-            .zip(rate)
-            .and_then(|((run, done), rate)| {
+            .map_or((None, None), |(run, done)| {
+                let elapsed = run.started.elapsed().as_secs_f64();
+                let rate = (done - run.evaluations_at_start) as f64 / elapsed.max(1e-9);
                 let remaining = run.total_evaluations.saturating_sub(done) as f64;
-                (rate > 0.0 && !p.finished()).then(|| remaining / rate)
+                (
+                    Some(rate),
+                    (rate > 0.0 && !p.finished()).then(|| remaining / rate),
+                )
             });
         let workers = run.map(|r| r.coordinator.workers()).unwrap_or_default();
         let best = p.archive().filled().iter().copied().max_by(|&a, &b| {
