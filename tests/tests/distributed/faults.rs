@@ -15,7 +15,7 @@ fn live_page_port(log: &std::path::Path) -> u16 {
         .unwrap_or_else(|| panic!("the master announced no page:\n{text}"))
 }
 
-/// Whether the worker called `name` holds chunks now, by the master's /status.
+/// Whether the worker called `name` holds two chunks or more now, by the master's /status.
 fn holds_chunks(http: u16, name: &str) -> bool {
     let Some((200, body)) = http_get(http, "/status") else {
         return false;
@@ -24,7 +24,7 @@ fn holds_chunks(http: u16, name: &str) -> bool {
     status["worker_list"].as_array().is_some_and(|workers| {
         workers
             .iter()
-            .any(|w| w["name"] == name && w["leased_chunks"].as_u64().unwrap_or(0) > 0)
+            .any(|w| w["name"] == name && w["leased_chunks"].as_u64().unwrap_or(0) >= 2)
     })
 }
 
@@ -50,8 +50,9 @@ fn a_killed_worker_loses_no_evaluation() {
         assert!(start.elapsed() < RUN_TIMEOUT, "the run made no progress");
         std::thread::sleep(Duration::from_millis(20));
     }
-    // Kill it while it holds chunks, as the master's /status shows them (a fixed wait was not
-    // enough on a loaded machine: the run could end first).
+    // Kill it while it holds at least two chunks, as the master's /status shows them (a fixed
+    // wait let the run end first on a loaded machine; with one chunk in hand the victim could
+    // return it between the look and the kill, leaving nothing to re-dispatch).
     let http = live_page_port(&dir.join("master.log"));
     while !holds_chunks(http, "victim") {
         assert!(
