@@ -2,9 +2,11 @@
 //! remote gRPC workers alike. The run loop queues bred generations, waits until the oldest one
 //! is entirely back, and inserts its results in genome order; workers lease chunks and submit
 //! results concurrently. Because insertion waits for whole generations, in the order they were
-//! bred, the archive is a pure function of seed and config, whoever evaluated what.
+//! bred, the archive is a pure function of seed and config, whoever evaluated what. What
+//! happens to results as they arrive is the coordinator's [`Intake`]: a map's are placed in
+//! their niches; an outside batch's walks are kept as they are (see `batches`).
 
-use crate::dispatch::{ChunkId, Dispatcher, Lease, Submission};
+use crate::dispatch::{ChunkId, Collected, Dispatcher, Lease, Submission};
 use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::{Located, Results};
 use gaitmap_proto::PROTOCOL_VERSION;
@@ -87,43 +89,74 @@ impl std::fmt::Display for JoinRefusal {
 /// A worker that sends this many malformed results is dropped.
 pub const MAX_REJECTIONS: u32 = 5;
 
-struct State {
-    dispatcher: Dispatcher,
+/// What the coordinator does with a chunk's results when they arrive, before its lock: the
+/// costly part of taking them runs on the submitting thread.
+pub trait Intake: Send + Sync {
+    /// What a worker returns for a chunk.
+    type Returned: Send;
+    /// What the dispatcher keeps until the chunk's generation is complete.
+    type Kept: Collected + Send;
+    /// Values per descriptor.
+    fn descriptor_dim(&self) -> usize;
+    /// Prepares returned results for keeping.
+    fn take(&self, returned: Self::Returned) -> Self::Kept;
+}
+
+/// A map's intake: results are placed in the niches of the run's CVT.
+impl Intake for Centroids {
+    type Returned = Results;
+    type Kept = Located;
+    fn descriptor_dim(&self) -> usize {
+        self.dim
+    }
+    fn take(&self, returned: Results) -> Located {
+        returned.locate(self)
+    }
+}
+
+struct State<R> {
+    dispatcher: Dispatcher<R>,
     workers: HashMap<u64, WorkerRecord>,
     next_worker: u64,
     finished: bool,
     rejected: u64,
 }
 
-/// Shared by the run loop, local worker threads and the gRPC service.
-pub struct Coordinator {
-    state: Mutex<State>,
+/// Shared by the run loop (or the batch queue), local worker threads and the gRPC service.
+pub struct Coordinator<I: Intake = Centroids> {
+    state: Mutex<State<I::Kept>>,
     /// Signalled when a generation completes, new work appears, or the run finishes.
     changed: Condvar,
     /// The same signal for asynchronous waiters (long-polling leases wait on it without holding
     /// a thread each, which a thousand workers would otherwise need).
     epoch: tokio::sync::watch::Sender<u64>,
-    /// The run's CVT: submitted results are placed in their niches before they are taken.
-    centroids: Arc<Centroids>,
+    /// What submitted results go through before they are taken.
+    intake: Arc<I>,
     /// The fingerprint every worker must report.
     pub fingerprint: String,
     /// How long a lease lasts without a heartbeat.
     pub lease_time: Duration,
 }
 
-impl Coordinator {
-    /// A coordinator for genomes of `genome_len` genes placed in the niches of `centroids`,
-    /// chunks of `chunk_size`, and workers whose fingerprint must equal `fingerprint`.
+impl<I: Intake> Coordinator<I> {
+    /// A coordinator for genomes of `genome_len` genes whose results go through `intake`
+    /// (a map's CVT), chunks of `chunk_size`, and workers whose fingerprint must equal
+    /// `fingerprint`.
     pub fn new(
         genome_len: usize,
-        centroids: Arc<Centroids>,
+        intake: Arc<I>,
         chunk_size: usize,
         lease_time: Duration,
         fingerprint: String,
-    ) -> Coordinator {
+    ) -> Coordinator<I> {
         Coordinator {
             state: Mutex::new(State {
-                dispatcher: Dispatcher::new(genome_len, centroids.dim, chunk_size, lease_time),
+                dispatcher: Dispatcher::new(
+                    genome_len,
+                    intake.descriptor_dim(),
+                    chunk_size,
+                    lease_time,
+                ),
                 workers: HashMap::new(),
                 next_worker: 1,
                 finished: false,
@@ -131,13 +164,18 @@ impl Coordinator {
             }),
             changed: Condvar::new(),
             epoch: tokio::sync::watch::Sender::new(0),
-            centroids,
+            intake,
             fingerprint,
             lease_time,
         }
     }
 
-    fn lock(&self) -> MutexGuard<'_, State> {
+    /// What submitted results go through.
+    pub fn intake(&self) -> &I {
+        &self.intake
+    }
+
+    fn lock(&self) -> MutexGuard<'_, State<I::Kept>> {
         // A panic while holding the lock would be a bug; the state stays usable for shutdown.
         self.state
             .lock()
@@ -218,17 +256,17 @@ impl Coordinator {
     }
 
     /// Takes several chunks' results under one lock; a worker that keeps sending malformed ones
-    /// is dropped. Outcomes come in the order of `chunks`. The niches are found first, on the
+    /// is dropped. Outcomes come in the order of `chunks`. The intake runs first, on the
     /// caller's thread (a local worker's, a gRPC call's), so the lock and the run loop never
-    /// wait for them.
+    /// wait for it (a map's niches are found there).
     pub fn submit(
         &self,
         worker: u64,
-        chunks: impl IntoIterator<Item = (ChunkId, Results)>,
+        chunks: impl IntoIterator<Item = (ChunkId, I::Returned)>,
     ) -> Vec<Submission> {
-        let located: Vec<(ChunkId, Located)> = chunks
+        let located: Vec<(ChunkId, I::Kept)> = chunks
             .into_iter()
-            .map(|(chunk, results)| (chunk, results.locate(&self.centroids)))
+            .map(|(chunk, results)| (chunk, self.intake.take(results)))
             .collect();
         let mut s = self.lock();
         let mut wake = false;
@@ -239,7 +277,8 @@ impl Coordinator {
                 wake |= matches!(
                     outcome,
                     Submission::Accepted {
-                        generation_complete: true
+                        generation_complete: true,
+                        ..
                     } | Submission::Rejected(_)
                 );
                 outcome
@@ -253,17 +292,16 @@ impl Coordinator {
 
     fn submit_one(
         &self,
-        s: &mut State,
+        s: &mut State<I::Kept>,
         worker: u64,
         chunk: ChunkId,
-        results: Located,
+        results: I::Kept,
     ) -> Submission {
-        let n = results.results.performance.len() as u64;
         let outcome = s.dispatcher.submit(worker, chunk, results);
         match &outcome {
-            Submission::Accepted { .. } => {
+            Submission::Accepted { genomes, .. } => {
                 if let Some(w) = s.workers.get_mut(&worker) {
-                    w.evaluated += n;
+                    w.evaluated += *genomes as u64;
                 }
             }
             Submission::Rejected(why) => {
@@ -400,18 +438,22 @@ impl Coordinator {
         self.lock().dispatcher.genomes_in_flight()
     }
 
-    /// Waits for the oldest generation in flight to complete and returns its genomes and their
-    /// results, both in genome order; None when `stop` is raised first.
-    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(Vec<f64>, Located)> {
+    /// Waits for the oldest generation in flight to complete and returns its number, its
+    /// genomes and their results, both in genome order; None when `stop` is raised first.
+    /// `stop` is asked without the coordinator's lock, so it may ask the coordinator.
+    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(u64, Vec<f64>, I::Kept)> {
         loop {
-            let mut s = self.lock();
-            if let Some((_, genomes, results)) = s.dispatcher.take_complete() {
-                return Some((genomes, results));
+            if let Some(complete) = self.lock().dispatcher.take_complete() {
+                return Some(complete);
             }
             if stop() {
                 return None;
             }
-            let _ = self.changed.wait_timeout(s, Duration::from_millis(200));
+            let s = self.lock();
+            // Completed while `stop` was asked: no signal is coming for it.
+            if !s.dispatcher.oldest_is_complete() {
+                let _ = self.changed.wait_timeout(s, Duration::from_millis(200));
+            }
         }
     }
 }
@@ -429,7 +471,7 @@ pub fn fair_share(outstanding: usize, held: usize, workers: usize) -> usize {
 
 /// A worker inside the master process: leases chunks through the coordinator like a remote one.
 pub fn local_worker(
-    coordinator: &Coordinator,
+    coordinator: &Coordinator<Centroids>,
     evaluator: &(dyn gaitmap_common::qd::engine::Evaluator + Send),
     name: &str,
 ) {
@@ -557,12 +599,13 @@ mod tests {
         assert_eq!(
             outcomes[2],
             Submission::Accepted {
+                genomes: 10,
                 generation_complete: true
             }
         );
         assert_eq!(outcomes[3], Submission::Late);
         assert_eq!(c.rejected(), 1);
-        let (genomes, results) = c.next_complete(&|| false).unwrap();
+        let (_, genomes, results) = c.next_complete(&|| false).unwrap();
         assert_eq!(
             genomes,
             vec![0.5; 20 * 2],
@@ -585,7 +628,7 @@ mod tests {
             };
             c.submit(a, [(lease.chunk, results)]);
         }
-        let (_, located) = c.next_complete(&|| false).unwrap();
+        let (_, _, located) = c.next_complete(&|| false).unwrap();
         let expected: Vec<u32> = descriptors.iter().map(|d| (d * 4.0) as u32).collect();
         assert_eq!(located.niches, expected);
         assert_eq!(located.results.descriptors, descriptors);

@@ -7,9 +7,11 @@
 //! over complete, in the order they started, with results in genome order, so the archive never
 //! depends on which worker did what, or when.
 //!
-//! Time is passed in by the caller, so the rules are tested without sleeping.
+//! What a generation's results are is up to the caller ([`Collected`]): a map's located
+//! results, an outside batch's walks. Time is passed in by the caller, so the rules are tested
+//! without sleeping.
 
-use gaitmap_common::qd::engine::Located;
+use gaitmap_common::qd::engine::{Located, Results};
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
@@ -36,6 +38,8 @@ pub struct Lease {
 pub enum Submission {
     /// Accepted; `generation_complete` when it was its generation's last chunk.
     Accepted {
+        /// Genomes in the chunk.
+        genomes: usize,
         /// Whether it was its generation's last chunk.
         generation_complete: bool,
     },
@@ -47,6 +51,55 @@ pub enum Submission {
     Rejected(String),
 }
 
+/// The results of a chunk, as the dispatcher keeps them until their generation is complete.
+pub trait Collected: Clone + Default {
+    /// Why these cannot be the results of a chunk of `genomes` genomes with descriptors of
+    /// `descriptor_dim` values.
+    fn check(&self, genomes: usize, descriptor_dim: usize) -> Result<(), String>;
+    /// Appends the next chunk's results (a generation assembled in genome order).
+    fn append(&mut self, next: Self);
+}
+
+impl Collected for Located {
+    fn check(&self, n: usize, dim: usize) -> Result<(), String> {
+        check_results(&self.results, n, dim)?;
+        if self.niches.len() != n {
+            return Err(format!("expected {n} niches, got {}", self.niches.len()));
+        }
+        Ok(())
+    }
+
+    fn append(&mut self, next: Located) {
+        self.extend(next);
+    }
+}
+
+/// Why `results` cannot be the results of `n` genomes with `dim`-value descriptors: the
+/// counts, a non-finite performance, a descriptor value outside [0, 1].
+pub fn check_results(results: &Results, n: usize, dim: usize) -> Result<(), String> {
+    if results.performance.len() != n || results.descriptors.len() != n * dim {
+        return Err(format!(
+            "expected {n} results with {dim} descriptor values each, got {} performances and {} descriptor values",
+            results.performance.len(),
+            results.descriptors.len()
+        ));
+    }
+    if let Some(i) = results.performance.iter().position(|p| !p.is_finite()) {
+        return Err(format!("result {i} has a non-finite performance"));
+    }
+    if let Some(i) = results
+        .descriptors
+        .iter()
+        .position(|d| !(0.0..=1.0).contains(d))
+    {
+        return Err(format!(
+            "result {} has a descriptor value outside [0, 1]",
+            i / dim
+        ));
+    }
+    Ok(())
+}
+
 #[derive(Clone, Debug)]
 enum ChunkState {
     Pending,
@@ -56,15 +109,15 @@ enum ChunkState {
 
 /// One generation in flight: its genomes, its chunks' states and the results so far.
 #[derive(Debug)]
-struct InFlight {
+struct InFlight<R> {
     generation: u64,
     genomes: Vec<f64>,
     chunks: Vec<ChunkState>,
-    results: Vec<Option<Located>>,
+    results: Vec<Option<R>>,
     done: usize,
 }
 
-impl InFlight {
+impl<R> InFlight<R> {
     fn is_complete(&self) -> bool {
         self.done == self.chunks.len()
     }
@@ -72,27 +125,27 @@ impl InFlight {
 
 /// The generations in flight and who holds their chunks.
 #[derive(Debug)]
-pub struct Dispatcher {
+pub struct Dispatcher<R = Located> {
     genome_len: usize,
     descriptor_dim: usize,
     chunk_size: usize,
     lease_time: Duration,
     /// Oldest first.
-    in_flight: VecDeque<InFlight>,
+    in_flight: VecDeque<InFlight<R>>,
     /// Every generation up to this one was handed over.
     taken_up_to: Option<u64>,
     /// Rejected submissions per worker, for dropping a worker that keeps sending garbage.
     rejections: HashMap<u64, u32>,
 }
 
-impl Dispatcher {
+impl<R: Collected> Dispatcher<R> {
     /// A dispatcher for genomes of `genome_len` genes and descriptors of `descriptor_dim` values.
     pub fn new(
         genome_len: usize,
         descriptor_dim: usize,
         chunk_size: usize,
         lease_time: Duration,
-    ) -> Dispatcher {
+    ) -> Dispatcher<R> {
         Dispatcher {
             genome_len,
             descriptor_dim,
@@ -196,7 +249,7 @@ impl Dispatcher {
     }
 
     /// Takes the results of a chunk from `worker`.
-    pub fn submit(&mut self, worker: u64, chunk: ChunkId, results: Located) -> Submission {
+    pub fn submit(&mut self, worker: u64, chunk: ChunkId, results: R) -> Submission {
         let oldest = self.in_flight.front().map(|f| f.generation);
         if self.taken_up_to.is_some_and(|t| chunk.generation <= t)
             || oldest.is_some_and(|o| chunk.generation < o)
@@ -220,7 +273,7 @@ impl Dispatcher {
         }
         let genomes =
             (((index + 1) * chunk_size).min(flight.genomes.len() / g)) - index * chunk_size;
-        if let Err(why) = validate(genomes, dim, &results) {
+        if let Err(why) = results.check(genomes, dim) {
             if matches!(state, ChunkState::Leased { worker: w, .. } if *w == worker) {
                 flight.chunks[index] = ChunkState::Pending;
             }
@@ -231,6 +284,7 @@ impl Dispatcher {
         flight.results[index] = Some(results);
         flight.done += 1;
         Submission::Accepted {
+            genomes,
             generation_complete: flight.is_complete(),
         }
     }
@@ -240,17 +294,22 @@ impl Dispatcher {
         self.rejections.get(&worker).copied().unwrap_or(0)
     }
 
+    /// Whether the oldest generation in flight is complete (ready for [`Dispatcher::take_complete`]).
+    pub fn oldest_is_complete(&self) -> bool {
+        self.in_flight.front().is_some_and(InFlight::is_complete)
+    }
+
     /// The oldest generation's number, genomes and results in genome order, once it is
     /// complete. Younger generations wait for it, so generations come out in the order they
     /// started.
-    pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, Located)> {
-        if !self.in_flight.front()?.is_complete() {
+    pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, R)> {
+        if !self.oldest_is_complete() {
             return None;
         }
         let flight = self.in_flight.pop_front()?;
-        let mut results = Located::default();
-        for r in flight.results {
-            results.extend(r.expect("a complete generation has every result"));
+        let mut results = R::default();
+        for r in flight.results.into_iter().flatten() {
+            results.append(r);
         }
         self.taken_up_to = Some(flight.generation);
         Some((flight.generation, flight.genomes, results))
@@ -266,39 +325,9 @@ fn is_leasable(state: &ChunkState, now: Instant) -> bool {
     }
 }
 
-/// Why `results` cannot be the results of a chunk of `n` genomes with `dim`-value descriptors.
-fn validate(n: usize, dim: usize, located: &Located) -> Result<(), String> {
-    let results = &located.results;
-    if results.performance.len() != n
-        || results.descriptors.len() != n * dim
-        || located.niches.len() != n
-    {
-        return Err(format!(
-            "expected {n} results with {dim} descriptor values each, got {} performances and {} descriptor values",
-            results.performance.len(),
-            results.descriptors.len()
-        ));
-    }
-    if let Some(i) = results.performance.iter().position(|p| !p.is_finite()) {
-        return Err(format!("result {i} has a non-finite performance"));
-    }
-    if let Some(i) = results
-        .descriptors
-        .iter()
-        .position(|d| !(0.0..=1.0).contains(d))
-    {
-        return Err(format!(
-            "result {} has a descriptor value outside [0, 1]",
-            i / dim
-        ));
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gaitmap_common::qd::engine::Results;
 
     /// The results of a chunk of `n` genomes, every one with performance `value`, in niche `niche`.
     fn located(n: usize, value: f64, niche: u32) -> Located {
@@ -425,6 +454,7 @@ mod tests {
         assert!(matches!(
             d.submit(1, lease.chunk, results(10, 1.0)),
             Submission::Accepted {
+                genomes: 10,
                 generation_complete: false
             }
         ));

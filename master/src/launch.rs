@@ -45,17 +45,16 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
         println!("live map page: http://{addr}/ (while the run lasts)");
     }
     let server = match services.listen {
-        Some(addr) => Some(server::spawn(
-            addr,
-            Some(EvaluationService {
-                coordinator: run.coordinator().clone(),
-                task: config.task,
-                duration: config.duration,
-            }),
-            services.access.clone(),
-            MapSource::Run(run.map().clone()),
-            config.to_toml(),
-        )?),
+        Some(addr) => {
+            let offered = server::Services::new(services.access.token.clone())
+                .evaluation(EvaluationService {
+                    coordinator: run.coordinator().clone(),
+                    task: config.task,
+                    duration: config.duration,
+                })
+                .archive(MapSource::Run(run.map().clone()), config.to_toml());
+            Some(server::spawn(addr, offered, services.access.clone())?)
+        }
         None => None,
     };
     if server.is_some() {

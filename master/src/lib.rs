@@ -2,10 +2,13 @@
 //! command line and calls in here. A run (`run`) drives the CVT-MAP-Elites engine and hands
 //! generations to the coordinator, which leases their chunks (`dispatch`) to in-process and
 //! remote workers; `net` has the services on the network, `launch` puts them around a run;
-//! `cli` is the command line.
+//! `batches` and `backend` walk an outside optimizer's genomes on the same workers; `cli` is
+//! the command line.
 
 #![warn(missing_docs)]
 
+pub mod backend;
+pub mod batches;
 pub mod cli;
 pub mod coordinator;
 pub mod dispatch;

@@ -16,7 +16,7 @@ pub mod token;
 /// The version of the evaluation calls this build speaks (`JoinRequest.protocol`). Raise it with
 /// any change an older worker or master would misread; 0 on the wire means version 1, which
 /// predates the field.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// The largest evaluation-service message either side accepts, bytes (a lease of 64 chunks of
 /// 10 genomes is about 170 kB).
@@ -24,6 +24,13 @@ pub const MAX_EVALUATION_MESSAGE_BYTES: usize = 4 * 1024 * 1024;
 
 /// The largest archive-service message a client accepts, bytes (a whole 40,000-niche map).
 pub const MAX_ARCHIVE_MESSAGE_BYTES: usize = 16 * 1024 * 1024;
+
+/// The most genomes one `Evaluate` call may carry (2.6 MB of hexapod genomes); a client
+/// splits a larger batch into calls of this size.
+pub const MAX_GENOMES_PER_BATCH: usize = 10_000;
+
+/// The largest batch-service message either side accepts, bytes.
+pub const MAX_BATCH_MESSAGE_BYTES: usize = 4 * 1024 * 1024;
 
 /// The most chunks one call may lease or submit; a worker never holds more.
 pub const MAX_CHUNKS_PER_CALL: u32 = 1024;
@@ -88,7 +95,14 @@ impl ClientAccess {
         token_file: Option<&std::path::Path>,
         tls_ca: Option<&std::path::Path>,
     ) -> Result<ClientAccess, AccessError> {
-        let token = token::Token::load(token_file)?;
+        ClientAccess::new(token::Token::load(token_file)?, tls_ca)
+    }
+
+    /// `token` (none for a master without one) and the CA certificate file, if given.
+    pub fn new(
+        token: Option<token::Token>,
+        tls_ca: Option<&std::path::Path>,
+    ) -> Result<ClientAccess, AccessError> {
         let ca_pem = match tls_ca {
             Some(path) => {
                 Some(
@@ -111,30 +125,46 @@ impl ClientAccess {
         endpoint(url, self.ca_pem.clone())
     }
 
+    /// A connection to the master at `url`.
+    async fn connect(&self, url: &str) -> Result<tonic::transport::Channel, AccessError> {
+        self.endpoint(url)?
+            .connect()
+            .await
+            .map_err(|source| AccessError::Unreachable {
+                url: url.to_string(),
+                source,
+            })
+    }
+
     /// A client of the archive service of the master at `url`, connected.
     pub async fn archive_client(
         &self,
         url: &str,
-    ) -> Result<
-        archive_client::ArchiveClient<
-            tonic::service::interceptor::InterceptedService<tonic::transport::Channel, BearerToken>,
-        >,
-        AccessError,
-    > {
-        let channel =
-            self.endpoint(url)?
-                .connect()
-                .await
-                .map_err(|source| AccessError::Unreachable {
-                    url: url.to_string(),
-                    source,
-                })?;
+    ) -> Result<archive_client::ArchiveClient<Authorized>, AccessError> {
+        let channel = self.connect(url).await?;
         Ok(
             archive_client::ArchiveClient::with_interceptor(channel, self.token.clone())
                 .max_decoding_message_size(MAX_ARCHIVE_MESSAGE_BYTES),
         )
     }
+
+    /// A client of the batch service of the master at `url`, connected.
+    pub async fn batches_client(
+        &self,
+        url: &str,
+    ) -> Result<batches_client::BatchesClient<Authorized>, AccessError> {
+        let channel = self.connect(url).await?;
+        Ok(
+            batches_client::BatchesClient::with_interceptor(channel, self.token.clone())
+                .max_decoding_message_size(MAX_BATCH_MESSAGE_BYTES)
+                .max_encoding_message_size(MAX_BATCH_MESSAGE_BYTES),
+        )
+    }
 }
+
+/// A channel whose every call carries the master's bearer token.
+pub type Authorized =
+    tonic::service::interceptor::InterceptedService<tonic::transport::Channel, BearerToken>;
 
 /// Puts the master's bearer token (an `authorization` header value) on every call of a client,
 /// or nothing when the master needs none.

@@ -48,11 +48,17 @@ impl Token {
                 Err(_) => return Ok(None),
             },
         };
+        Token::new(&text).map(Some)
+    }
+
+    /// The token `text` (surrounding whitespace dropped): at least 16 printable characters
+    /// without spaces.
+    pub fn new(text: &str) -> Result<Token, TokenError> {
         let token = text.trim();
         if token.len() < 16 || !token.chars().all(|c| c.is_ascii_graphic()) {
             return Err(TokenError::Weak);
         }
-        Ok(Some(Token(token.to_string())))
+        Ok(Token(token.to_string()))
     }
 
     /// The value of an `authorization` header carrying this token.

@@ -5,6 +5,8 @@ the CVT and M-BOA, for Python's quality-diversity libraries (pyribs, QDax, pymap
 * ``evaluate(genomes, *, failed_legs=(), duration=5.0, threads=None)``: an ``(n, 32)`` array
   of genes in [0, 1] walked on all cores with the GIL released; the same bits as
   ``gaitmap-adapt eval``.
+* ``Cluster(url, token=...)``: the same ``evaluate`` on a gaitmap cluster (a master started
+  with ``gaitmap-master backend`` and its workers).
 * ``cvt(k, samples, seed)``: the centroids ``gaitmap-master cvt`` computes.
 * ``Map.load(path, centroids=None)``: every map file gaitmap writes (and the paper's code
   wrote), as arrays; ``Map.save`` writes it back.
@@ -12,7 +14,7 @@ the CVT and M-BOA, for Python's quality-diversity libraries (pyribs, QDax, pymap
   walked, the decisions of ``gaitmap-adapt run``.
 """
 
-from ._gaitmap import Evaluations, Map, Mboa, cvt, evaluate
+from ._gaitmap import Cluster, Evaluations, Map, Mboa, cvt, evaluate
 
 GENOME_LENGTH = 32
 """Genes per genome."""
@@ -20,4 +22,4 @@ GENOME_LENGTH = 32
 DESCRIPTOR_DIM = 6
 """Values per descriptor: each leg's duty factor."""
 
-__all__ = ["Evaluations", "Map", "Mboa", "cvt", "evaluate", "GENOME_LENGTH", "DESCRIPTOR_DIM"]
+__all__ = ["Cluster", "Evaluations", "Map", "Mboa", "cvt", "evaluate", "GENOME_LENGTH", "DESCRIPTOR_DIM"]

@@ -7,7 +7,8 @@ import numpy.typing as npt
 _Path = Union[str, PathLike[str]]
 
 class Evaluations:
-    """The results of `evaluate`, one entry per genome, in the genomes' order."""
+    """The results of `evaluate` and `Cluster.evaluate`, one entry per genome, in the genomes'
+    order."""
 
     speed: npt.NDArray[np.float64]
     """Metres per second walked along x (0 unless the walk completed)."""
@@ -30,6 +31,37 @@ def evaluate(
 ) -> Evaluations:
     """Walks an (n, 32) array of genomes: the map-building evaluation without failed legs (any
     self-collision or body-ground contact ends it), the damaged robot with them (legs 1-6)."""
+
+class Cluster:
+    """A gaitmap master started with `gaitmap-master backend` and its workers: the same
+    `evaluate` as in-process, walked on the workers (the same bits)."""
+
+    def __init__(
+        self,
+        url: str,
+        *,
+        token: Optional[str] = None,
+        token_file: Optional[_Path] = None,
+        tls_ca: Optional[_Path] = None,
+    ) -> None:
+        """Connects to `url` (http://host:port, or https:// with `tls_ca`, the CA certificate
+        that signed the master's). The token is `token`, else the contents of `token_file`,
+        else the GAITMAP_TOKEN environment variable, else none. Raises ConnectionError when the
+        master cannot be reached."""
+    @property
+    def url(self) -> str:
+        """The master's address."""
+    def evaluate(
+        self,
+        genomes: npt.ArrayLike,
+        *,
+        failed_legs: Sequence[int] = (),
+        duration: float = 5.0,
+    ) -> Evaluations:
+        """Walks an (n, 32) array of genomes on the cluster, as `gaitmap.evaluate` does; a batch
+        larger than 10,000 genomes goes out as several calls at once. Raises ValueError for bad
+        genomes or settings, PermissionError for a wrong token, ConnectionError when the master
+        is gone."""
 
 def cvt(
     k: int, samples: int, seed: int, *, dim: int = 6, threads: Optional[int] = None

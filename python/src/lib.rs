@@ -1,16 +1,17 @@
 //! gaitmap for Python: a thin layer over `gaitmap-common`, so that Python's quality-diversity
 //! libraries get this paper's hexapod, its maps, its CVT and M-BOA without a second copy of
-//! any of them. Evaluations run on all cores with the GIL released; errors are Python
-//! exceptions carrying the command line's messages.
+//! any of them. Evaluations run on all cores with the GIL released (`evaluations`), or on a
+//! gaitmap cluster (`cluster`); errors are Python exceptions carrying the command line's
+//! messages.
 
-use gaitmap_common::hexapod::damage::FailedLegs;
-use gaitmap_common::hexapod::genome::Genome;
+mod cluster;
+mod evaluations;
+
 use gaitmap_common::mboa::{AdaptationMap, Decision, Mboa as Search, MboaSettings, Preset};
 use gaitmap_common::qd::archive::{Archive, MapFile};
 use gaitmap_common::qd::cvt::{Centroids, CvtParams};
-use gaitmap_common::sim::{Mode, SimSettings, Simulator};
 use gaitmap_common::util::parallel;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -19,6 +20,7 @@ use std::sync::Arc;
 /// Descriptor values per elite: the six duty factors.
 const DIM: usize = 6;
 
+/// A `ValueError` with the command line's message.
 fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())
 }
@@ -29,87 +31,6 @@ fn matrix<'py>(py: Python<'py>, flat: Vec<f64>, columns: usize) -> PyResult<Py<P
     Ok(PyArray1::from_vec(py, flat)
         .reshape([rows, columns])?
         .unbind())
-}
-
-/// The failed legs as the command line's `--failed-legs` reads them (the same messages).
-fn failed_legs(legs: &[usize]) -> PyResult<FailedLegs> {
-    if legs.is_empty() {
-        return Ok(FailedLegs::default());
-    }
-    let text: Vec<String> = legs.iter().map(|l| l.to_string()).collect();
-    text.join(",").parse().map_err(value_error)
-}
-
-/// The results of [`evaluate`], one entry per genome, in the genomes' order.
-#[pyclass(module = "gaitmap._gaitmap", frozen, get_all)]
-struct Evaluations {
-    /// Metres per second walked along x (0 unless the walk completed).
-    speed: Py<PyArray1<f64>>,
-    /// Metres walked along x in the evaluation (the map's performance).
-    performance: Py<PyArray1<f64>>,
-    /// `(n, 6)`: the share of steps each foot touched the ground (zeros unless completed).
-    duty_factors: Py<PyArray2<f64>>,
-    /// How each walk ended: completed, collided, infeasible or non-finite.
-    outcome: Vec<String>,
-    /// The physics step (from 0) after which a walk stopped; -1 for one that did not.
-    step: Py<PyArray1<i64>>,
-}
-
-#[pymethods]
-impl Evaluations {
-    fn __len__(&self) -> usize {
-        self.outcome.len()
-    }
-}
-
-/// Evaluates genomes (an `(n, 32)` array of genes in [0, 1]) on the simulated hexapod: the
-/// map-building evaluation without failed legs, the damaged robot with them, as
-/// `gaitmap-adapt eval` does.
-#[pyfunction]
-#[pyo3(signature = (genomes, *, failed_legs = Vec::new(), duration = 5.0, threads = None))]
-fn evaluate(
-    py: Python<'_>,
-    genomes: PyReadonlyArray2<'_, f64>,
-    failed_legs: Vec<usize>,
-    duration: f64,
-    threads: Option<usize>,
-) -> PyResult<Evaluations> {
-    let genomes: Vec<Genome> = genomes
-        .as_array()
-        .rows()
-        .into_iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let genes: Vec<f64> = row.iter().copied().collect();
-            Genome::new(&genes).map_err(|e| value_error(format!("genome {i}: {e}")))
-        })
-        .collect::<PyResult<_>>()?;
-    let mode = Mode::with_failed(self::failed_legs(&failed_legs)?);
-    let sim = Simulator::new(SimSettings {
-        duration,
-        ..SimSettings::default()
-    })
-    .map_err(value_error)?;
-    let threads = threads.unwrap_or_else(parallel::cores).max(1);
-    let results = py
-        .detach(|| parallel::map_on_cores(&genomes, threads, |genome| sim.evaluate(genome, mode)));
-    let mut outcome = Vec::with_capacity(results.len());
-    let mut step = Vec::with_capacity(results.len());
-    for e in &results {
-        let (class, stopped) = e.termination.outcome();
-        outcome.push(class.to_string());
-        step.push(stopped.map_or(-1, |s| s as i64));
-    }
-    let performance: Vec<f64> = results.iter().map(|e| e.performance).collect();
-    let speed: Vec<f64> = performance.iter().map(|p| p / duration).collect();
-    let duty: Vec<f64> = results.iter().flat_map(|e| e.descriptor).collect();
-    Ok(Evaluations {
-        speed: PyArray1::from_vec(py, speed).unbind(),
-        performance: PyArray1::from_vec(py, performance).unbind(),
-        duty_factors: matrix(py, duty, DIM)?,
-        outcome,
-        step: PyArray1::from_vec(py, step).unbind(),
-    })
 }
 
 /// The CVT's centroids as `gaitmap-master cvt --niches K --samples N --seed S` computes them
@@ -384,9 +305,10 @@ impl Mboa {
 /// The extension module behind the `gaitmap` package.
 #[pymodule]
 fn _gaitmap(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluations::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(cvt, m)?)?;
-    m.add_class::<Evaluations>()?;
+    m.add_class::<evaluations::Evaluations>()?;
+    m.add_class::<cluster::Cluster>()?;
     m.add_class::<Map>()?;
     m.add_class::<Mboa>()?;
     Ok(())

@@ -4,7 +4,10 @@ of the repository), as CI builds them before it builds the wheel."""
 
 import json
 import os
+import socket
 import subprocess
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -185,3 +188,81 @@ def test_pyribs_fills_a_cvt_archive_of_gaitmaps_centroids_with_gaitmaps_evaluati
     indices = loaded.index_of(map_.descriptors)
     assert len(set(indices.tolist())) == len(map_)
     assert ribs.__version__ == "0.12.0"
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """A gaitmap-master backend with a token and 2 one-thread workers on loopback:
+    (url, token, the master's log file, the worker processes)."""
+    token = "a-test-token-of-some-length"
+    env = dict(os.environ, GAITMAP_TOKEN=token)
+    port = free_port()
+    log = tmp_path / "master.log"
+    with open(log, "w") as out:
+        master = subprocess.Popen([str(BIN / "gaitmap-master"), "backend", "--listen",
+                                   f"127.0.0.1:{port}"], stdout=out, stderr=out, env=env)
+    url = f"http://127.0.0.1:{port}"
+    workers = [subprocess.Popen([str(BIN / "gaitmap-worker"), "--master", url, "--threads", "1",
+                                 "--name", f"w{i}"], stderr=subprocess.DEVNULL, env=env)
+               for i in range(2)]
+    deadline = time.time() + 60
+    while log.read_text().count("worker joined") < 2:
+        assert time.time() < deadline, log.read_text()
+        assert master.poll() is None, log.read_text()
+        time.sleep(0.1)
+    yield url, token, log, workers
+    for p in workers + [master]:
+        p.kill()
+        p.wait()
+
+
+def test_a_cluster_walks_as_in_process_when_a_worker_dies_mid_batch(cluster, small_map):
+    url, token, log, workers = cluster
+    elites = gaitmap.Map.load(small_map[0]).genomes
+    genomes = np.vstack([np.tile(elites, (300 // len(elites) + 1, 1))[:300],
+                         np.random.default_rng(5).random((100, 32))])
+    with pytest.raises(PermissionError, match="token"):
+        gaitmap.Cluster(url).evaluate(genomes[:2])
+    remote = gaitmap.Cluster(url, token=token)
+    answer = {}
+    started = time.time()
+    walking = threading.Thread(target=lambda: answer.update(
+        walks=remote.evaluate(genomes, failed_legs=[3], duration=2.0)))
+    walking.start()
+    time.sleep(0.5)
+    workers[0].kill()
+    walking.join()
+    took = time.time() - started
+    assert "re-dispatched" in log.read_text(), "the killed worker held chunks of the batch"
+    here = gaitmap.evaluate(genomes, failed_legs=[3], duration=2.0)
+    got = answer["walks"]
+    assert len(got) == len(genomes)
+    assert got.outcome == here.outcome
+    assert got.step.tolist() == here.step.tolist()
+    assert got.performance.tolist() == here.performance.tolist()
+    assert got.duty_factors.tolist() == here.duty_factors.tolist()
+    assert "completed" in got.outcome
+    print(f"{len(genomes)} genomes walked on the cluster in {took:.1f} s, a worker killed at 0.5 s")
+
+    # The map-building walk, on the one worker left, and the in-process messages.
+    both = remote.evaluate(genomes[-50:])
+    assert both.outcome == gaitmap.evaluate(genomes[-50:]).outcome
+    for bad, match in [(dict(genomes=np.full((2, 31), 0.5)), "32 genes"),
+                       (dict(genomes=genomes[:2], failed_legs=[7]), "leg 7"),
+                       (dict(genomes=genomes[:2], duration=0.0), "duration")]:
+        with pytest.raises(ValueError, match=match) as in_cluster:
+            remote.evaluate(**bad)
+        with pytest.raises(ValueError) as in_process:
+            gaitmap.evaluate(**bad)
+        assert str(in_cluster.value) == str(in_process.value)
+
+
+def test_an_unreachable_cluster_is_a_connection_error():
+    with pytest.raises(ConnectionError, match="cannot reach the master"):
+        gaitmap.Cluster(f"http://127.0.0.1:{free_port()}")

@@ -93,6 +93,7 @@ async fn worker(url: String, fingerprint: String, ms_per_genome: u64, name: Stri
                     index: chunk.index,
                     performance: results.performance,
                     descriptors: results.descriptors,
+                    ..Default::default()
                 },
             ));
         }

@@ -72,6 +72,7 @@ async fn worker(url: String, ms_per_genome: u64, fingerprint: String) -> Work {
                         index: chunk.index,
                         performance: results.performance,
                         descriptors: results.descriptors,
+                        ..Default::default()
                     }],
                 })
                 .await

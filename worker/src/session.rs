@@ -5,6 +5,7 @@
 //! SIGTERM or Ctrl-C it hands its unfinished chunks back and leaves. It reconnects with
 //! back-off when the master is away.
 
+use crate::walk::Walker;
 use anyhow::{Context, Result};
 use gaitmap_common::qd::engine::Evaluator;
 use gaitmap_common::qd::evaluators::Task;
@@ -191,6 +192,37 @@ impl Pace {
     }
 }
 
+/// A chunk's results: a map's with the run's evaluator, an outside batch's walked with its
+/// settings. A chunk that cannot be walked (settings the master should have refused) comes
+/// back empty: the master refuses that, issues the chunk again, and drops a worker that keeps
+/// failing.
+fn evaluate(
+    chunk: pb::Chunk,
+    evaluator: &(dyn Evaluator + Send),
+    walker: &Walker,
+) -> pb::ChunkResults {
+    match &chunk.walk {
+        Some(walk) => walker.walk(&chunk, walk).unwrap_or_else(|why| {
+            tracing::error!(why, "cannot walk a chunk of a batch");
+            pb::ChunkResults {
+                generation: chunk.generation,
+                index: chunk.index,
+                ..Default::default()
+            }
+        }),
+        None => {
+            let r = evaluator.evaluate(&chunk.genomes);
+            pb::ChunkResults {
+                generation: chunk.generation,
+                index: chunk.index,
+                performance: r.performance,
+                descriptors: r.descriptors,
+                ..Default::default()
+            }
+        }
+    }
+}
+
 /// Evaluation threads: each takes the next chunk, evaluates it and passes the results on.
 fn spawn_evaluators(
     threads: usize,
@@ -199,21 +231,17 @@ fn spawn_evaluators(
     results: mpsc::UnboundedSender<pb::ChunkResults>,
 ) -> Vec<std::thread::JoinHandle<()>> {
     let chunks = Arc::new(std::sync::Mutex::new(chunks));
+    let walker = Arc::new(Walker::default());
     (0..threads)
         .map(|i| {
             let (chunks, results, evaluator) = (chunks.clone(), results.clone(), evaluator.clone());
+            let walker = walker.clone();
             std::thread::Builder::new()
                 .name(format!("evaluator-{i}"))
                 .spawn(move || loop {
                     let next = chunks.lock().unwrap_or_else(|p| p.into_inner()).recv();
                     let Ok(chunk) = next else { return };
-                    let r = evaluator.evaluate(&chunk.genomes);
-                    let out = pb::ChunkResults {
-                        generation: chunk.generation,
-                        index: chunk.index,
-                        performance: r.performance,
-                        descriptors: r.descriptors,
-                    };
+                    let out = evaluate(chunk, evaluator.as_ref(), &walker);
                     if results.send(out).is_err() {
                         return;
                     }

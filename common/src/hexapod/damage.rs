@@ -36,20 +36,12 @@ impl fmt::Display for FailedLegs {
     }
 }
 
-impl FromStr for FailedLegs {
-    type Err = String;
-    /// Parses `1,4` (or `none`); leg numbers are 1..=6, each at most once, at most 5 legs.
-    fn from_str(text: &str) -> Result<FailedLegs, String> {
-        let text = text.trim();
-        if text.is_empty() || text == "none" {
-            return Ok(FailedLegs::default());
-        }
+impl FailedLegs {
+    /// The set of `legs` as a user gives them (the Python package, the batch service): leg
+    /// numbers 1..=6, each at most once, at most 5 legs; the messages of `--failed-legs`.
+    pub fn checked(legs: &[usize]) -> Result<FailedLegs, String> {
         let mut set = [false; LEG_COUNT];
-        for field in text.split(',') {
-            let leg: usize = field
-                .trim()
-                .parse()
-                .map_err(|_| format!("{field:?} is not a leg number (1-6)"))?;
+        for &leg in legs {
             if !(1..=LEG_COUNT).contains(&leg) {
                 return Err(format!("leg {leg} does not exist: legs are numbered 1-6"));
             }
@@ -61,6 +53,27 @@ impl FromStr for FailedLegs {
             return Err("all six legs failed: nothing could walk".into());
         }
         Ok(FailedLegs(set))
+    }
+}
+
+impl FromStr for FailedLegs {
+    type Err = String;
+    /// Parses `1,4` (or `none`); leg numbers are 1..=6, each at most once, at most 5 legs.
+    fn from_str(text: &str) -> Result<FailedLegs, String> {
+        let text = text.trim();
+        if text.is_empty() || text == "none" {
+            return Ok(FailedLegs::default());
+        }
+        let legs = text
+            .split(',')
+            .map(|field| {
+                field
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("{field:?} is not a leg number (1-6)"))
+            })
+            .collect::<Result<Vec<usize>, String>>()?;
+        FailedLegs::checked(&legs)
     }
 }
 

@@ -58,6 +58,10 @@ impl Mode {
     }
 }
 
+/// The classes of how a walk ends, as the command line, the Python package and the fidelity
+/// tools name them; the gRPC `Ending` enum numbers them in this order.
+pub const OUTCOMES: [&str; 4] = ["completed", "collided", "infeasible", "non-finite"];
+
 /// Why an evaluation ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Termination {
@@ -94,16 +98,22 @@ impl Termination {
         matches!(self, Termination::Completed)
     }
 
-    /// The class a fidelity comparison counts (`completed`, `collided`, `infeasible` or
-    /// `non-finite`) and the physics step (from 0) after which the run stopped, if it did.
+    /// The class a fidelity comparison counts (one of [`OUTCOMES`]) and the physics step
+    /// (from 0) after which the run stopped, if it did.
     pub fn outcome(&self) -> (&'static str, Option<usize>) {
+        let (class, step) = self.outcome_index();
+        (OUTCOMES[class], step)
+    }
+
+    /// The class as its index in [`OUTCOMES`] (the wire's `Ending`), and the step.
+    pub fn outcome_index(&self) -> (usize, Option<usize>) {
         match self {
-            Termination::Completed => ("completed", None),
-            Termination::Infeasible(_) => ("infeasible", None),
+            Termination::Completed => (0, None),
             Termination::RobotCollision { step, .. } | Termination::BodyGround { step, .. } => {
-                ("collided", Some(*step))
+                (1, Some(*step))
             }
-            Termination::NonFinite { step } => ("non-finite", Some(*step)),
+            Termination::Infeasible(_) => (2, None),
+            Termination::NonFinite { step } => (3, Some(*step)),
         }
     }
 }

@@ -82,7 +82,24 @@ impl Default for SimSettings {
     }
 }
 
+/// The longest walk a caller may ask for, s: an hour of simulated walking.
+pub const MAX_DURATION: f64 = 3600.0;
+
 impl SimSettings {
+    /// The default settings with walks of `duration` seconds, which must be positive and at
+    /// most [`MAX_DURATION`] (a caller's value: the Python package, the batch service).
+    pub fn walking(duration: f64) -> Result<SimSettings, String> {
+        if !(duration > 0.0 && duration <= MAX_DURATION) {
+            return Err(format!(
+                "the duration must be more than 0 and at most {MAX_DURATION} seconds, not {duration}"
+            ));
+        }
+        Ok(SimSettings {
+            duration,
+            ..SimSettings::default()
+        })
+    }
+
     /// Number of physics steps in one evaluation.
     pub fn steps(&self) -> usize {
         (self.duration / self.dt).round() as usize

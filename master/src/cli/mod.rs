@@ -47,6 +47,11 @@ pub enum Command {
         after_help = "Examples:\n  gaitmap-master serve runs/20k-1/archive_40001430.dat --centroids runs/20k-1/centroids_20000_6.dat\n  gaitmap-master serve map.bin --listen 0.0.0.0:50051     # needs GAITMAP_TOKEN or --insecure"
     )]
     Serve(tools::ServeArgs),
+    /// Walk an outside optimizer's genomes (gaitmap.Cluster in Python) on remote workers.
+    #[command(
+        after_help = "Examples:\n  gaitmap-master backend --listen 127.0.0.1:50051\n  gaitmap-master backend --listen 0.0.0.0:50051   # needs GAITMAP_TOKEN or --insecure\n\nWorkers join with `gaitmap-worker --master http://HOST:50051`; a batch sent over the Batches\nservice is cut into chunks of 10 and leased to them as a map's generations are, and comes back\nwhole and in order, also when a worker dies mid-batch. No map is built."
+    )]
+    Backend(tools::BackendArgs),
     /// Compute CVT centroids and write them in the reference format.
     #[command(
         after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
@@ -78,6 +83,7 @@ impl Command {
             Command::Resume(args) => run::resume(args, stop),
             Command::Status(args) => tools::status(args),
             Command::Serve(args) => tools::serve(args, stop),
+            Command::Backend(args) => tools::backend(args, stop),
             Command::Cvt(args) => tools::cvt(args),
             Command::Quality(args) => tools::quality(args),
             Command::Progress(args) => tools::progress(args),

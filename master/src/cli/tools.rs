@@ -1,5 +1,6 @@
-//! The smaller subcommands: `status` of a running master, `serve` a finished map, compute a
-//! `cvt`, the `quality` and `progress` tables, and a map's `offspring`.
+//! The smaller subcommands: `status` of a running master, `serve` a finished map, the
+//! evaluation `backend`, compute a `cvt`, the `quality` and `progress` tables, and a map's
+//! `offspring`.
 
 use super::access::AccessArgs;
 use crate::net::{serve, status};
@@ -28,6 +29,19 @@ pub struct ServeArgs {
     /// Serve the map page, /metrics and /status over HTTP here too, e.g. 127.0.0.1:9090.
     #[arg(long)]
     http: Option<std::net::SocketAddr>,
+    #[command(flatten)]
+    access: AccessArgs,
+}
+
+/// Flags of `backend`.
+#[derive(Args)]
+pub struct BackendArgs {
+    /// Where to listen for workers and clients.
+    #[arg(long, default_value = "127.0.0.1:50051")]
+    listen: std::net::SocketAddr,
+    /// Seconds a leased chunk may go without a heartbeat before it is sent to another worker.
+    #[arg(long, default_value_t = 60.0, value_parser = gaitmap_cli::positive_seconds)]
+    lease_seconds: f64,
     #[command(flatten)]
     access: AccessArgs,
 }
@@ -124,6 +138,12 @@ pub(super) fn serve(args: &ServeArgs, stop: &AtomicBool) -> Result<()> {
     let access = args.access.load(Some(args.listen))?;
     let archive = serve::load_map(&args.map, args.centroids.as_deref())?;
     serve::serve(archive, args.listen, args.http, access, stop)
+}
+
+pub(super) fn backend(args: &BackendArgs, stop: &AtomicBool) -> Result<()> {
+    let access = args.access.load(Some(args.listen))?;
+    let lease_time = std::time::Duration::from_secs_f64(args.lease_seconds);
+    crate::backend::serve(args.listen, access, lease_time, stop)
 }
 
 pub(super) fn cvt(args: &CvtArgs) -> Result<()> {

@@ -1,8 +1,10 @@
 //! The gRPC evaluation service: remote workers join, lease chunks, submit results and keep their
-//! leases alive through it. Every message is validated; the coordinator does the bookkeeping.
+//! leases alive through it, for a map's generations and for outside batches alike. Every
+//! message is validated; the coordinator does the bookkeeping.
 
-use crate::coordinator::Coordinator;
+use crate::coordinator::{Coordinator, Intake};
 use crate::dispatch::{ChunkId, Submission};
+use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::Results;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_proto as pb;
@@ -13,17 +15,39 @@ use tonic::{Request, Response, Status};
 /// How long a lease request waits for work before answering empty-handed.
 pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
 
+/// An intake as the wire sees it: what a chunk carries beyond its genomes, and how a worker's
+/// results become the intake's.
+pub trait WireIntake: Intake + 'static {
+    /// How to walk the chunks of `generation`, when they are an outside batch's.
+    fn walk(&self, generation: u64) -> Option<pb::WalkSettings>;
+    /// A chunk's results as the worker sent them.
+    fn returned(chunk: pb::ChunkResults) -> Self::Returned;
+}
+
+/// A map's generations: genomes only; the walk is the run's.
+impl WireIntake for Centroids {
+    fn walk(&self, _generation: u64) -> Option<pb::WalkSettings> {
+        None
+    }
+    fn returned(chunk: pb::ChunkResults) -> Results {
+        Results {
+            performance: chunk.performance,
+            descriptors: chunk.descriptors,
+        }
+    }
+}
+
 /// The evaluation service over a coordinator.
-pub struct EvaluationService {
+pub struct EvaluationService<I: WireIntake = Centroids> {
     /// Where the work comes from and the results go.
-    pub coordinator: Arc<Coordinator>,
+    pub coordinator: Arc<Coordinator<I>>,
     /// What the workers evaluate.
     pub task: Task,
     /// Seconds of walking per evaluation.
     pub duration: f64,
 }
 
-impl EvaluationService {
+impl<I: WireIntake> EvaluationService<I> {
     fn known(&self, worker: u64) -> Result<(), Status> {
         if self.coordinator.knows(worker) {
             Ok(())
@@ -36,7 +60,7 @@ impl EvaluationService {
 }
 
 #[tonic::async_trait]
-impl pb::evaluation_server::Evaluation for EvaluationService {
+impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
     async fn join(
         &self,
         request: Request<pb::JoinRequest>,
@@ -82,12 +106,14 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
             }
         }
         let (leases, finished) = attempt;
+        let intake = self.coordinator.intake();
         let chunks: Vec<pb::Chunk> = leases
             .into_iter()
             .map(|l| pb::Chunk {
                 generation: l.chunk.generation,
                 index: l.chunk.index,
                 genomes: l.genomes,
+                walk: intake.walk(l.chunk.generation),
             })
             .collect();
         // The long poll already waited: an empty answer may be retried at once.
@@ -112,19 +138,15 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
         }
         let coordinator = self.coordinator.clone();
         let worker = r.worker_id;
-        // Finding the niches is the costly part of taking results: the coordinator does it on
-        // the calling thread, so it runs here, on a blocking thread per call, not in a task.
+        // Finding the niches is the costly part of taking a map's results: the coordinator does
+        // it on the calling thread, so it runs here, on a blocking thread per call, not in a task.
         let submissions = tokio::task::spawn_blocking(move || {
             let chunks = r.chunks.into_iter().map(|c| {
                 let id = ChunkId {
                     generation: c.generation,
                     index: c.index,
                 };
-                let results = Results {
-                    performance: c.performance,
-                    descriptors: c.descriptors,
-                };
-                (id, results)
+                (id, I::returned(c))
             });
             coordinator.submit(worker, chunks.collect::<Vec<_>>())
         })
@@ -213,7 +235,6 @@ impl pb::evaluation_server::Evaluation for EvaluationService {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gaitmap_common::qd::cvt::Centroids;
     use gaitmap_proto::PROTOCOL_VERSION;
     use pb::evaluation_server::Evaluation;
     use std::time::Duration;
@@ -264,6 +285,7 @@ mod tests {
         assert_eq!(
             outcome,
             [Submission::Accepted {
+                genomes: 10,
                 generation_complete: true
             }]
         );

@@ -1,10 +1,12 @@
-//! The master on the network: the gRPC services (evaluation for workers, archive for clients),
+//! The master on the network: the gRPC services (evaluation for workers, archive for clients,
+//! batches for outside optimizers),
 //! the server that runs them beside the synchronous run loop, who may call them, the HTTP
 //! endpoints, what those read (a run's map or a map file), serving a finished map, and asking a
 //! running master for its status.
 
 pub mod archive;
 pub mod auth;
+pub mod batches;
 pub mod evaluation;
 pub mod http;
 pub mod limits;

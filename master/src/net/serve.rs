@@ -50,7 +50,8 @@ pub fn serve(
         )?;
         println!("map page: http://{http}/");
     }
-    let _server = server::spawn(addr, None, access, map, String::new())?;
+    let services = server::Services::new(access.token.clone()).archive(map, String::new());
+    let _server = server::spawn(addr, services, access)?;
     println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(Duration::from_millis(100));

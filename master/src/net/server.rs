@@ -1,15 +1,21 @@
-//! Runs the gRPC services on a tokio runtime of their own, beside the synchronous run loop.
+//! Runs the gRPC services on a tokio runtime of their own, beside the synchronous run loop (or
+//! the batch queue): whichever of them a master offers, each behind the token check.
 
 use crate::net::archive::ArchiveService;
 use crate::net::auth::{Access, RequireToken};
-use crate::net::evaluation::EvaluationService;
+use crate::net::batches::BatchService;
+use crate::net::evaluation::{EvaluationService, WireIntake};
 use crate::net::source::MapSource;
 use anyhow::{Context, Result};
 use gaitmap_proto::archive_server::ArchiveServer;
+use gaitmap_proto::batches_server::BatchesServer;
 use gaitmap_proto::evaluation_server::EvaluationServer;
+use gaitmap_proto::token::Token;
 use std::net::SocketAddr;
 use std::time::Duration;
 use tokio::sync::oneshot;
+use tonic::service::interceptor::InterceptedService;
+use tonic::service::Routes;
 
 /// A running server; dropping it without [`Server::shutdown_after`] stops it at once.
 pub struct Server {
@@ -17,17 +23,59 @@ pub struct Server {
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
-/// Starts serving on `addr` (binding before returning, so a taken port is reported here): the
-/// archive service always, the evaluation service when `evaluation` is given.
-pub fn spawn(
-    addr: SocketAddr,
-    evaluation: Option<EvaluationService>,
-    access: Access,
-    map: MapSource,
-    config: String,
-) -> Result<Server> {
+/// The services a master offers, each behind the token check.
+pub struct Services {
+    routes: Routes,
+    token: Option<Token>,
+}
+
+impl Services {
+    /// No service yet; every one added requires `token` (when there is one).
+    pub fn new(token: Option<Token>) -> Services {
+        Services {
+            routes: Routes::default(),
+            token,
+        }
+    }
+
+    /// The evaluation service, for workers.
+    pub fn evaluation<I: WireIntake>(mut self, service: EvaluationService<I>) -> Services {
+        let server = EvaluationServer::new(service)
+            .max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES);
+        self.routes = self.routes.add_service(InterceptedService::new(
+            server,
+            RequireToken(self.token.clone()),
+        ));
+        self
+    }
+
+    /// The archive service over `map`, whose run has `config` (empty for a map file).
+    pub fn archive(mut self, map: MapSource, config: String) -> Services {
+        let server = ArchiveServer::new(ArchiveService { map, config });
+        self.routes = self.routes.add_service(InterceptedService::new(
+            server,
+            RequireToken(self.token.clone()),
+        ));
+        self
+    }
+
+    /// The batch service, for outside optimizers.
+    pub fn batches(mut self, service: BatchService) -> Services {
+        let server = BatchesServer::new(service)
+            .max_decoding_message_size(gaitmap_proto::MAX_BATCH_MESSAGE_BYTES)
+            .max_encoding_message_size(gaitmap_proto::MAX_BATCH_MESSAGE_BYTES);
+        self.routes = self.routes.add_service(InterceptedService::new(
+            server,
+            RequireToken(self.token.clone()),
+        ));
+        self
+    }
+}
+
+/// Starts serving `services` on `addr` (binding before returning, so a taken port is reported
+/// here), with `access`'s TLS identity if it has one.
+pub fn spawn(addr: SocketAddr, services: Services, access: Access) -> Result<Server> {
     crate::net::limits::raise_open_file_limit();
-    let token = access.token;
     let mut builder = tonic::transport::Server::builder();
     if let Some(tls) = access.tls {
         let identity = tonic::transport::Identity::from_pem(tls.certificate, tls.key);
@@ -44,15 +92,7 @@ pub fn spawn(
         .block_on(tokio::net::TcpListener::bind(addr))
         .with_context(|| format!("cannot listen on {addr}: is another master running there?"))?;
     let (stop, stopped) = oneshot::channel::<()>();
-    let service = evaluation.map(|e| {
-        let service = EvaluationServer::new(e)
-            .max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES);
-        tonic::service::interceptor::InterceptedService::new(service, RequireToken(token.clone()))
-    });
-    let archive = tonic::service::interceptor::InterceptedService::new(
-        ArchiveServer::new(ArchiveService { map, config }),
-        RequireToken(token),
-    );
+    let routes = services.routes;
     let thread = std::thread::spawn(move || {
         runtime.block_on(async move {
             // Small request/response messages: without TCP_NODELAY, Nagle's algorithm and delayed
@@ -66,8 +106,7 @@ pub fn spawn(
                 },
             );
             let result = builder
-                .add_optional_service(service)
-                .add_service(archive)
+                .add_routes(routes)
                 .serve_with_incoming_shutdown(incoming, async {
                     let _ = stopped.await;
                 })

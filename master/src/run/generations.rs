@@ -231,7 +231,7 @@ impl Loop<'_> {
             if stopping() {
                 return self.stop_here().map(Some);
             }
-            let Some((genomes, results)) = self.coordinator.next_complete(&stopping) else {
+            let Some((_, genomes, results)) = self.coordinator.next_complete(&stopping) else {
                 return self.stop_here().map(Some);
             };
             inserted = Some(self.map.write().insert(&genomes, &results));

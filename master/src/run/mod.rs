@@ -106,7 +106,7 @@ pub fn reopen(dir: &Path, settings: LoopSettings) -> Result<Prepared> {
 }
 
 /// The fingerprint every worker of this build reports.
-fn fingerprint() -> Result<String> {
+pub(crate) fn fingerprint() -> Result<String> {
     Ok(Simulator::new(SimSettings::default())?
         .fingerprint()
         .to_string())

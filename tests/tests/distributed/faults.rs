@@ -183,6 +183,7 @@ fn bad_clients_are_refused_and_the_run_goes_on() {
             index: chunk.index,
             performance,
             descriptors,
+            ..Default::default()
         };
         // Three malformed results and one for a chunk never issued, in one call: each gets its
         // own outcome, in order.

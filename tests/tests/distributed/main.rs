@@ -4,6 +4,7 @@
 
 mod archive;
 mod auth;
+mod batches;
 mod faults;
 mod http;
 mod scheduling;

@@ -1,0 +1,158 @@
+//! The gRPC batch service: an outside optimizer's `Evaluate` calls, checked here with the
+//! messages the command line and the Python package give, then walked on the workers through
+//! the batch queue.
+
+use crate::batches::{BatchQueue, Batches};
+use crate::net::evaluation::WireIntake;
+use gaitmap_common::hexapod::damage::FailedLegs;
+use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
+use gaitmap_common::qd::engine::Results;
+use gaitmap_common::sim::SimSettings;
+use gaitmap_proto as pb;
+use gaitmap_proto::MAX_GENOMES_PER_BATCH;
+use std::sync::Arc;
+use tonic::{Request, Response, Status};
+
+/// A batch's chunks carry its walk settings; workers return how each walk ended.
+impl WireIntake for Batches {
+    fn walk(&self, generation: u64) -> Option<pb::WalkSettings> {
+        Batches::walk(self, generation)
+    }
+    fn returned(chunk: pb::ChunkResults) -> crate::batches::Walks {
+        crate::batches::Walks {
+            results: Results {
+                performance: chunk.performance,
+                descriptors: chunk.descriptors,
+            },
+            endings: chunk.endings,
+            stop_steps: chunk.stop_steps,
+        }
+    }
+}
+
+/// The batch service over a queue.
+pub struct BatchService {
+    /// Where the batches go.
+    pub queue: Arc<BatchQueue>,
+}
+
+/// Why `request` cannot be walked, in the words of the command line: the genomes' length and
+/// genes, the failed legs, the duration. The walk settings default to the map-building walk
+/// of 5 s.
+pub fn check(request: &pb::EvaluateRequest) -> Result<pb::WalkSettings, String> {
+    let genes = &request.genomes;
+    if !genes.len().is_multiple_of(GENOME_LEN) {
+        return Err(format!(
+            "{} values are not whole genomes of {GENOME_LEN} genes",
+            genes.len()
+        ));
+    }
+    let n = genes.len() / GENOME_LEN;
+    if n > MAX_GENOMES_PER_BATCH {
+        return Err(format!(
+            "{n} genomes in one call: send at most {MAX_GENOMES_PER_BATCH} per call"
+        ));
+    }
+    for (i, genome) in genes.chunks(GENOME_LEN).enumerate() {
+        Genome::new(genome).map_err(|e| format!("genome {i}: {e}"))?;
+    }
+    let walk = request.walk.clone().unwrap_or(pb::WalkSettings {
+        failed_legs: Vec::new(),
+        duration_s: SimSettings::default().duration,
+    });
+    let legs: Vec<usize> = walk.failed_legs.iter().map(|&l| l as usize).collect();
+    FailedLegs::checked(&legs)?;
+    SimSettings::walking(walk.duration_s)?;
+    Ok(walk)
+}
+
+#[tonic::async_trait]
+impl pb::batches_server::Batches for BatchService {
+    async fn evaluate(
+        &self,
+        request: Request<pb::EvaluateRequest>,
+    ) -> Result<Response<pb::EvaluateReply>, Status> {
+        let request = request.into_inner();
+        let walk = check(&request).map_err(Status::invalid_argument)?;
+        if request.genomes.is_empty() {
+            return Ok(Response::new(pb::EvaluateReply::default()));
+        }
+        let walks = self
+            .queue
+            .submit(request.genomes, walk)
+            .await
+            .map_err(|_| Status::unavailable("the master is stopping: send the batch again"))?;
+        Ok(Response::new(pb::EvaluateReply {
+            performance: walks.results.performance,
+            descriptors: walks.results.descriptors,
+            endings: walks.endings,
+            stop_steps: walks.stop_steps,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn request(genomes: Vec<f64>, failed_legs: Vec<u32>, duration_s: f64) -> pb::EvaluateRequest {
+        pb::EvaluateRequest {
+            genomes,
+            walk: Some(pb::WalkSettings {
+                failed_legs,
+                duration_s,
+            }),
+        }
+    }
+
+    #[test]
+    fn bad_batches_are_refused_with_the_command_lines_words() {
+        let ok = vec![0.5; 2 * GENOME_LEN];
+        assert!(check(&request(ok.clone(), vec![1, 4], 5.0)).is_ok());
+        let cases = [
+            (
+                request(vec![0.5; 31], vec![], 5.0),
+                "31 values are not whole genomes of 32 genes",
+            ),
+            (
+                request(ok.clone(), vec![7], 5.0),
+                "leg 7 does not exist: legs are numbered 1-6",
+            ),
+            (
+                request(ok.clone(), vec![2, 2], 5.0),
+                "leg 2 is listed twice",
+            ),
+            (
+                request(ok.clone(), vec![], 0.0),
+                "the duration must be more than 0",
+            ),
+            (
+                request(
+                    vec![0.5; (MAX_GENOMES_PER_BATCH + 1) * GENOME_LEN],
+                    vec![],
+                    5.0,
+                ),
+                "send at most 10000 per call",
+            ),
+        ];
+        for (request, expected) in cases {
+            let error = check(&request).unwrap_err();
+            assert!(error.contains(expected), "{error:?} lacks {expected:?}");
+        }
+        let mut bad_gene = ok;
+        bad_gene[GENOME_LEN + 3] = 1.5;
+        let error = check(&request(bad_gene, vec![], 5.0)).unwrap_err();
+        assert!(error.starts_with("genome 1: "), "{error}");
+    }
+
+    #[test]
+    fn no_walk_settings_is_the_map_building_walk() {
+        let walk = check(&pb::EvaluateRequest {
+            genomes: vec![0.5; GENOME_LEN],
+            walk: None,
+        })
+        .unwrap();
+        assert!(walk.failed_legs.is_empty());
+        assert_eq!(walk.duration_s, 5.0);
+    }
+}
