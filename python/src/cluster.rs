@@ -2,7 +2,7 @@
 //! with `gaitmap-master backend` and its workers) through the batch service. A large batch goes
 //! out as several calls at once, so every worker stays busy; the results come back in order.
 
-use crate::evaluations::{genomes, walk_settings, Evaluations, Walks};
+use crate::evaluations::{failed_legs as checked_legs, genomes, Evaluations, Walks};
 use gaitmap_common::hexapod::genome::GENOME_LEN;
 use gaitmap_common::sim::OUTCOMES;
 use gaitmap_proto as pb;
@@ -92,7 +92,7 @@ impl Cluster {
         duration: f64,
     ) -> PyResult<Evaluations> {
         let genes: Vec<f64> = self::genomes(&genomes)?.iter().flat_map(|g| g.0).collect();
-        walk_settings(&failed_legs, duration)?;
+        checked_legs(&failed_legs, duration)?;
         let walk = pb::WalkSettings {
             failed_legs: failed_legs.iter().map(|&l| l as u32).collect(),
             duration_s: duration,

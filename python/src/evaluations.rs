@@ -1,14 +1,19 @@
 //! Walking genomes in-process: the checks a batch of genomes and its walk settings pass (the
-//! same for a cluster's batches), `evaluate` on all cores with the GIL released, and the
-//! `Evaluations` both return.
+//! same for a cluster's batches), `evaluate` on all cores with the GIL released (with one
+//! simulator per walk length for the life of the process), and the `Evaluations` both return.
 
 use crate::{matrix, value_error, DIM};
 use gaitmap_common::hexapod::damage::FailedLegs;
 use gaitmap_common::hexapod::genome::Genome;
-use gaitmap_common::sim::{Mode, SimSettings, Simulator, OUTCOMES};
+use gaitmap_common::sim::{Mode, SimSettings, Walkers, OUTCOMES};
 use gaitmap_common::util::parallel;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
+use std::sync::LazyLock;
+
+/// The simulators of the walk lengths asked for so far: loading the robot and its hulls costs
+/// milliseconds, as much as a hundred infeasible genomes.
+static WALKERS: LazyLock<Walkers> = LazyLock::new(Walkers::default);
 
 /// The rows of an `(n, 32)` array as genomes, refused with the command line's messages.
 pub fn genomes(array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Genome>> {
@@ -24,13 +29,11 @@ pub fn genomes(array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Genome>> {
         .collect()
 }
 
-/// The failed legs and the settings of a walk of `duration` seconds, refused with the command
-/// line's messages (a leg 7, a leg twice, a duration of 0).
-pub fn walk_settings(legs: &[usize], duration: f64) -> PyResult<(FailedLegs, SimSettings)> {
-    Ok((
-        FailedLegs::checked(legs).map_err(value_error)?,
-        SimSettings::walking(duration).map_err(value_error)?,
-    ))
+/// The failed legs of a walk of `duration` seconds, both refused with the command line's
+/// messages (a leg 7, a leg twice, a duration of 0).
+pub fn failed_legs(legs: &[usize], duration: f64) -> PyResult<FailedLegs> {
+    SimSettings::walking(duration).map_err(value_error)?;
+    FailedLegs::checked(legs).map_err(value_error)
 }
 
 /// The results of `evaluate` and `Cluster.evaluate`, one entry per genome, in the genomes'
@@ -99,9 +102,8 @@ pub fn evaluate(
     threads: Option<usize>,
 ) -> PyResult<Evaluations> {
     let genomes = self::genomes(&genomes)?;
-    let (failed, settings) = walk_settings(&failed_legs, duration)?;
-    let mode = Mode::with_failed(failed);
-    let sim = Simulator::new(settings).map_err(value_error)?;
+    let mode = Mode::with_failed(self::failed_legs(&failed_legs, duration)?);
+    let sim = WALKERS.get(duration).map_err(value_error)?;
     let threads = threads.unwrap_or_else(parallel::cores).max(1);
     let results = py
         .detach(|| parallel::map_on_cores(&genomes, threads, |genome| sim.evaluate(genome, mode)));

@@ -1,31 +1,18 @@
 //! Walking a chunk of an outside batch: the hexapod with the batch's failed legs for its
-//! duration, reporting how each walk ended. A simulator is built once per duration asked for.
+//! duration, reporting how each walk ended.
 
 use gaitmap_common::hexapod::damage::FailedLegs;
 use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
-use gaitmap_common::sim::{Mode, SimSettings, Simulator};
+use gaitmap_common::sim::{Mode, Walkers};
 use gaitmap_proto as pb;
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
 
 /// The simulators of the durations asked for so far, shared by a worker's threads.
 #[derive(Default)]
 pub struct Walker {
-    simulators: Mutex<HashMap<u64, Arc<Simulator>>>,
+    simulators: Walkers,
 }
 
 impl Walker {
-    fn simulator(&self, duration: f64) -> Result<Arc<Simulator>, String> {
-        let mut simulators = self.simulators.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(sim) = simulators.get(&duration.to_bits()) {
-            return Ok(sim.clone());
-        }
-        let sim =
-            Arc::new(Simulator::new(SimSettings::walking(duration)?).map_err(|e| e.to_string())?);
-        simulators.insert(duration.to_bits(), sim.clone());
-        Ok(sim)
-    }
-
     /// The results of `chunk`'s genomes walked with `walk`, or why the chunk cannot be walked
     /// (settings or genes the master should have refused).
     pub fn walk(
@@ -35,7 +22,7 @@ impl Walker {
     ) -> Result<pb::ChunkResults, String> {
         let legs: Vec<usize> = walk.failed_legs.iter().map(|&l| l as usize).collect();
         let mode = Mode::with_failed(FailedLegs::checked(&legs)?);
-        let sim = self.simulator(walk.duration_s)?;
+        let sim = self.simulators.get(walk.duration_s)?;
         let mut out = pb::ChunkResults {
             generation: chunk.generation,
             index: chunk.index,
@@ -57,7 +44,7 @@ impl Walker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gaitmap_common::sim::OUTCOMES;
+    use gaitmap_common::sim::{SimSettings, Simulator, OUTCOMES};
 
     #[test]
     fn the_wire_numbers_the_endings_as_the_outcomes_are_listed() {

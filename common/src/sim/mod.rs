@@ -17,11 +17,13 @@ mod settings;
 #[cfg(test)]
 mod tests;
 pub mod trace;
+mod walkers;
 mod world;
 
 use hulls::Hulls;
 pub use parts::Part;
 pub use settings::SimSettings;
+pub use walkers::Walkers;
 pub use world::LinkShape;
 use world::World;
 
