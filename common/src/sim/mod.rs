@@ -17,21 +17,20 @@ mod settings;
 #[cfg(test)]
 mod tests;
 pub mod trace;
-mod walkers;
 mod world;
 
 use hulls::Hulls;
 pub use parts::Part;
 pub use settings::SimSettings;
-pub use walkers::Walkers;
 pub use world::LinkShape;
 use world::World;
 
 use crate::hexapod::controller::{GaitController, Infeasible, SAMPLES_PER_CYCLE};
 use crate::hexapod::genome::Genome;
 use crate::hexapod::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};
+use std::collections::HashMap;
 use std::fmt;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// Joint angles a failed leg is locked at: coxa 0, femur +pi/2, tibia -150 deg.
 pub const LOCKED_LEG_ANGLES: [f64; JOINTS_PER_LEG] =
@@ -344,5 +343,28 @@ fn failed(termination: Termination) -> Evaluation {
         performance: 0.0,
         descriptor: [0.0; LEG_COUNT],
         termination,
+    }
+}
+
+/// Simulators by walk length, built once each: a caller that walks batches of several
+/// durations (a worker serving outside batches, the Python package) pays for loading the robot
+/// and its hulls once per duration, not per batch.
+#[derive(Default)]
+pub struct Walkers {
+    by_duration: Mutex<HashMap<u64, Arc<Simulator>>>,
+}
+
+impl Walkers {
+    /// The simulator of walks of `duration` seconds (see [`SimSettings::walking`] for what is
+    /// refused).
+    pub fn get(&self, duration: f64) -> Result<Arc<Simulator>, String> {
+        let mut by_duration = self.by_duration.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(sim) = by_duration.get(&duration.to_bits()) {
+            return Ok(sim.clone());
+        }
+        let settings = SimSettings::walking(duration)?;
+        let sim = Arc::new(Simulator::new(settings).map_err(|e| e.to_string())?);
+        by_duration.insert(duration.to_bits(), sim.clone());
+        Ok(sim)
     }
 }

@@ -242,3 +242,13 @@ fn a_joint_driven_past_its_limit_is_held_at_it() {
         "tibia of leg 1 at {q:.4} rad, not pressed against {limit:.4}"
     );
 }
+
+#[test]
+fn one_simulator_per_duration() {
+    let walkers = Walkers::default();
+    let a = walkers.get(2.0).unwrap();
+    assert!(Arc::ptr_eq(&a, &walkers.get(2.0).unwrap()));
+    assert_eq!(a.settings.duration, 2.0);
+    assert_eq!(walkers.get(3.0).unwrap().settings.duration, 3.0);
+    assert!(walkers.get(-1.0).unwrap_err().contains("duration"));
+}
