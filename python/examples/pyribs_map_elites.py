@@ -3,8 +3,11 @@ gaitmap's CVT (the centroids the master would use) and gaitmap's evaluation on a
 Prints the archive's progress; at the end it adapts the map to a failed leg with M-BOA.
 
     python python/examples/pyribs_map_elites.py [--niches 1000] [--iterations 50] [--batch 500]
+        [--cluster http://MASTER:50051]
 
-With the defaults (25,000 five-second walks) it takes about ten minutes on 2 cores.
+With the defaults (25,000 five-second walks) it takes about ten minutes on 2 cores. With
+--cluster, every walk goes to the workers of a `gaitmap-master backend` (the token from
+GAITMAP_TOKEN), with the same results.
 """
 
 import argparse
@@ -24,7 +27,9 @@ def main():
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--batch", type=int, default=500)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cluster", help="walk on this gaitmap-master backend's workers")
     args = ap.parse_args()
+    evaluate = gaitmap.Cluster(args.cluster).evaluate if args.cluster else gaitmap.evaluate
 
     centroids = gaitmap.cvt(args.niches, 50 * args.niches, args.seed)
     archive = CVTArchive(solution_dim=gaitmap.GENOME_LENGTH, centroids=centroids,
@@ -35,7 +40,7 @@ def main():
     sampled = 0
     while len(starts) < 2:
         batch = rng.random((2000, gaitmap.GENOME_LENGTH))
-        walked = gaitmap.evaluate(batch)
+        walked = evaluate(batch)
         sampled += len(batch)
         starts = np.vstack([starts, batch[np.array(walked.outcome) == "completed"]])
     print(f"{len(starts)} walking genomes in {sampled} random ones")
@@ -46,7 +51,7 @@ def main():
     started = time.time()
     for i in range(1, args.iterations + 1):
         solutions = scheduler.ask()
-        walked = gaitmap.evaluate(solutions)
+        walked = evaluate(solutions)
         scheduler.tell(walked.performance, walked.duty_factors)
         s = archive.stats
         print(f"iteration {i:3d}: {len(archive):5d} niches, best {s.obj_max / 5.0:.3f} m/s, "
@@ -62,7 +67,7 @@ def main():
             f.write(" ".join(repr(float(v)) for v in values) + "\n")
     mboa = gaitmap.Mboa(gaitmap.Map.load(path))
     while (trial := mboa.ask()) is not None:
-        mboa.tell(float(gaitmap.evaluate(trial["genome"][None, :], failed_legs=[1]).performance[0]))
+        mboa.tell(float(evaluate(trial["genome"][None, :], failed_legs=[1]).performance[0]))
     candidate, niche, metres = mboa.best()
     print(f"with leg 1 failed, M-BOA found niche {niche} ({metres / 5.0:.3f} m/s) in "
           f"{len(mboa.trials)} trials: {mboa.stop_reason}")
