@@ -234,7 +234,9 @@ impl<I: Intake> Coordinator<I> {
         }
         let now = Instant::now();
         let d = &s.dispatcher;
-        let share = fair_share(d.outstanding(), d.held_by(worker, now), s.workers.len());
+        // Only attached workers share the work: a killed one's chunks are not its to wait for.
+        let attached = s.workers.values().filter(|w| w.attached).count();
+        let share = fair_share(d.outstanding(), d.held_by(worker, now), attached);
         (s.dispatcher.lease(worker, max.min(share), now), finished)
     }
 
@@ -558,6 +560,23 @@ mod tests {
         assert_eq!(c.lease(a, 100).0.len(), 5);
         assert_eq!(c.lease(a, 100).0.len(), 1, "a already holds its share");
         assert_eq!(c.lease(b, 100).0.len(), 4, "the rest");
+    }
+
+    #[test]
+    fn a_disconnected_worker_no_longer_shrinks_the_others_share() {
+        let c = coordinator();
+        let (a, b) = (
+            c.join("a", 1, PROTOCOL_VERSION, "this build").unwrap(),
+            c.join("b", 1, PROTOCOL_VERSION, "this build").unwrap(),
+        );
+        c.dispatch(0, vec![0.5; 100 * 2]); // 10 chunks
+        assert_eq!(c.lease(b, 100).0.len(), 5);
+        assert_eq!(c.disconnected(b), 5);
+        assert_eq!(
+            c.lease(a, 100).0.len(),
+            10,
+            "all of it, b's chunks included"
+        );
     }
 
     #[test]
