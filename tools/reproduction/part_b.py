@@ -3,12 +3,14 @@
 longer than a session, so every finished map and every adaptation record is committed as it
 comes, and any later session (or reader) rebuilds the experiment directory from them.
 
-    python3 tools/reproduction/part_b.py collect EXP --commit C [--into DIR]
+    python3 tools/reproduction/part_b.py collect EXP --commit C [--steps LOG] [--into DIR]
     python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
 
 `collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
 `adapt` leave) every finished map (one with summary.json): config.toml, log.dat, summary.json,
-the final archive (gzipped) and map.json (the commit whose binaries built it); and the
+the final archive (gzipped) and map.json (the commit whose binaries built it and, from the
+log of `gaitmap-experiments maps` given with --steps, the sessions that built it: when each
+started, its wall seconds and the evaluations it took the map from and to); and the
 adaptation records of each M-BOA preset. Checkpoints and centroids are not copied: the config
 regenerates the centroids. `restore` writes that data back as an experiment directory (the
 archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gaitmap-experiments
@@ -20,9 +22,11 @@ import argparse
 import gzip
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
+from datetime import datetime
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -61,6 +65,38 @@ def copy_records(src_root, dst_root):
                 print(f"{records}: {sum(1 for _ in f)} cases")
 
 
+def parse_time(text):
+    return datetime.strptime(text[:19], "%Y-%m-%dT%H:%M:%S")
+
+
+def sessions(steps, run):
+    """The sessions that built the map in directory `run`, from the experiment's log: when each
+    started, and the seconds and evaluations from its first progress line to its last (a
+    progress line comes about every 10 s; the random phase's cheap evaluations are mostly
+    before the first)."""
+    running = re.compile(r"^(\S+)\s+INFO .*map build running dir=(\S+) ")
+    progress = re.compile(r"^(\S+)\s+INFO .*run::progress: generation evaluations=(\d+) ")
+    found, current, first_time = [], None, None
+    with open(steps) as f:
+        for line in f:
+            m = running.match(line)
+            if m:
+                current = None
+                if os.path.normpath(m.group(2)) == os.path.normpath(run):
+                    current = {"start": m.group(1)[:19], "seconds": 0.0, "evaluations": None}
+                    found.append(current)
+                    first_time = None
+                continue
+            m = progress.match(line)
+            if m and current is not None:
+                n, at = int(m.group(2)), parse_time(m.group(1))
+                if first_time is None:
+                    first_time, current["evaluations"] = at, [n, n]
+                current["evaluations"][1] = n
+                current["seconds"] = (at - first_time).total_seconds()
+    return [s for s in found if s["evaluations"]]
+
+
 def collect(args):
     maps = os.path.join(args.exp, "maps")
     collected = 0
@@ -87,8 +123,14 @@ def collect(args):
         if os.path.exists(meta_path):
             with open(meta_path) as f:
                 commit = json.load(f)["commit"]
+        meta = {"commit": commit, "archive": archive + ".gz", "cores": args.cores}
+        if args.steps:
+            meta["sessions"] = sessions(args.steps, run)
+        elif os.path.exists(meta_path):
+            with open(meta_path) as f:
+                meta["sessions"] = json.load(f).get("sessions", [])
         with open(meta_path, "w") as f:
-            json.dump({"commit": commit, "archive": archive + ".gz", "cores": args.cores}, f, indent=1)
+            json.dump(meta, f, indent=1)
             f.write("\n")
         collected += 1
         print(f"{name}: {archive}, {summary['elites']} elites, {summary['wall_seconds_this_session']:.0f} s")
@@ -127,6 +169,7 @@ def main():
     c.add_argument("exp")
     c.add_argument("--commit", required=True, help="the commit whose binaries built the new maps")
     c.add_argument("--cores", type=int, default=os.cpu_count())
+    c.add_argument("--steps", help="the log of gaitmap-experiments maps, for the sessions' times")
     c.add_argument("--into", default=DATA)
     r = sub.add_parser("restore", help="rebuild an experiment directory from the data folder")
     r.add_argument("exp")
