@@ -5,6 +5,7 @@ comes, and any later session (or reader) rebuilds the experiment directory from 
 
     python3 tools/reproduction/part_b.py collect EXP --commit C [--steps LOG] [--into DIR]
     python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
+    python3 tools/reproduction/part_b.py report [EXP] [--from DIR] [--bin DIR]
 
 `collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
 `adapt` leave) every finished map (one with summary.json): config.toml, log.dat, summary.json,
@@ -15,7 +16,9 @@ adaptation records of each M-BOA preset. Checkpoints and centroids are not copie
 regenerates the centroids. `restore` writes that data back as an experiment directory (the
 archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gaitmap-experiments
 adapt`, `stats` and `figures` and `report.py` run on it as on the original. Default DIR:
-reproduction-data/adaptation. Standard library only.
+reproduction-data/adaptation. `report` restores into EXP (default target/part-b; maps already
+there are kept), runs `gaitmap-experiments quality` and `stats` on it and prints Part B's
+tables (report.py's, with the cost from the committed sessions). Standard library only.
 """
 
 import argparse
@@ -162,6 +165,63 @@ def restore(args):
     copy_records(args.source, args.exp)
 
 
+def cost_table(source):
+    """Per map: the commit that built it, its sessions, and the core-seconds per evaluation
+    between their first and last progress lines; then the paper's experiment at that price."""
+    out = ["| map | built by | sessions | evaluations timed | seconds | core-s per evaluation |",
+           "|---|---|---|---|---|---|"]
+    core_seconds = evaluations = 0.0
+    maps = os.path.join(source, "maps")
+    for name in sorted(os.listdir(maps), key=lambda n: (int(n.split("-")[0]), n)):
+        with open(os.path.join(maps, name, "map.json")) as f:
+            meta = json.load(f)
+        timed = sum(s["evaluations"][1] - s["evaluations"][0] for s in meta["sessions"])
+        seconds = sum(s["seconds"] for s in meta["sessions"])
+        if not timed:
+            continue
+        core_seconds += seconds * meta["cores"]
+        evaluations += timed
+        out.append(f"| {name} | {meta['commit']} | {len(meta['sessions'])} | {timed:,} | "
+                   f"{seconds:,.0f} | {seconds * meta['cores'] / timed:.3f} |")
+    per = core_seconds / evaluations
+    out.append(f"| all | | | {evaluations:,.0f} | | {per:.3f} |")
+    # The paper's experiment: 40 maps of 40,001,430 evaluations.
+    core_hours = 40 * 40_001_430 * per / 3600
+    out += ["", f"At {per:.3f} core-seconds per evaluation, the paper's 40 maps x 40,001,430 "
+            f"evaluations need {core_hours:,.0f} core-hours: {core_hours / 240 / 24:.1f} days on "
+            "240 cores.", ""]
+    return out
+
+
+def report(args):
+    restore(args)
+    experiments = os.path.join(args.bin, "gaitmap-experiments")
+    for step in ("quality", "stats"):
+        subprocess.run([experiments, step, args.exp], check=True, stdout=subprocess.DEVNULL)
+    sys.path.insert(0, HERE)
+    import report as tables
+    from pathlib import Path
+    exp = Path(args.exp)
+    with (exp / "quality.csv").open() as f:
+        import csv
+        sizes = sorted({int(r["size"]) for r in csv.DictReader(f)})
+    if len(sizes) != 2:
+        sys.exit(f"error: the maps have sizes {sizes}: the report compares exactly two")
+    small, large = sizes
+    lines = []
+    for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
+        records = tables.read_records(exp / f"adaptation{suffix}" / "records.jsonl")
+        if records:
+            stats = tables.read_stats(exp / f"stats{suffix}.csv")
+            lines += tables.adaptation_tables(records, stats, small, large, preset)
+    lines += tables.quality_table(exp, tables.read_stats(exp / "stats.csv"), small, large)
+    lines.append("### The maps over their budget\n")
+    lines += tables.progress_table(exp, small, large)
+    lines.append("### Cost\n")
+    lines += cost_table(args.source)
+    print("\n".join(lines))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -175,8 +235,12 @@ def main():
     r.add_argument("exp")
     r.add_argument("--from", dest="source", default=DATA)
     r.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
+    t = sub.add_parser("report", help="Part B's tables from the data folder")
+    t.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
+    t.add_argument("--from", dest="source", default=DATA)
+    t.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
     args = ap.parse_args()
-    {"collect": collect, "restore": restore}[args.command](args)
+    {"collect": collect, "restore": restore, "report": report}[args.command](args)
 
 
 if __name__ == "__main__":
