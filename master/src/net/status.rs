@@ -14,7 +14,13 @@ pub fn status(url: &str, access: &pb::ClientAccess) -> Result<()> {
         let info = client
             .info(pb::InfoRequest {})
             .await
-            .map_err(|s| anyhow::anyhow!("the master refused: {}", s.message()))?;
+            .map_err(|s| match s.code() {
+                tonic::Code::Unimplemented => anyhow::anyhow!(
+                    "the master at {url} serves no map (an evaluation backend?): its log shows \
+                     its workers and batches"
+                ),
+                _ => anyhow::anyhow!("the master refused: {}", s.message()),
+            })?;
         anyhow::Ok(info.into_inner())
     })?;
     let status = serde_json::json!({
