@@ -6,6 +6,7 @@ comes, and any later session (or reader) rebuilds the experiment directory from 
     python3 tools/reproduction/part_b.py collect EXP --commit C [--steps LOG] [--into DIR]
     python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
     python3 tools/reproduction/part_b.py report [EXP] [--from DIR] [--bin DIR]
+    python3 tools/reproduction/part_b.py check REPRODUCTION.md [EXP] [--from DIR] [--bin DIR]
 
 `collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
 `adapt` leave) every finished map (one with summary.json): config.toml, log.dat, summary.json,
@@ -18,7 +19,8 @@ archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gait
 adapt`, `stats` and `figures` and `report.py` run on it as on the original. Default DIR:
 reproduction-data/adaptation. `report` restores into EXP (default target/part-b; maps already
 there are kept), runs `gaitmap-experiments quality` and `stats` on it and prints Part B's
-tables (report.py's, with the cost from the committed sessions). Standard library only.
+tables (report.py's, with the cost from the committed sessions); `check` fails unless every
+line of that report is in the given file. Standard library only.
 """
 
 import argparse
@@ -65,7 +67,7 @@ def copy_records(src_root, dst_root):
             os.makedirs(os.path.dirname(dst), exist_ok=True)
             shutil.copyfile(src, dst)
             with open(src) as f:
-                print(f"{records}: {sum(1 for _ in f)} cases")
+                print(f"{records}: {sum(1 for _ in f)} cases", file=sys.stderr)
 
 
 def parse_time(text):
@@ -148,7 +150,7 @@ def restore(args):
     for name in sorted(os.listdir(maps)):
         src, dst = os.path.join(maps, name), os.path.join(args.exp, "maps", name)
         if os.path.exists(os.path.join(dst, "summary.json")):
-            print(f"{name}: already in {args.exp}")
+            print(f"{name}: already in {args.exp}", file=sys.stderr)
             continue
         os.makedirs(dst, exist_ok=True)
         for file in MAP_FILES:
@@ -160,8 +162,9 @@ def restore(args):
         niches, samples, seed = config["niches"], config["cvt_samples"], config["cvt_seed"]
         centroids = os.path.join(dst, f"centroids_{niches}_6.dat")
         subprocess.run([os.path.join(args.bin, "gaitmap-master"), "cvt", "--niches", niches,
-                        "--samples", samples, "--seed", seed, "--out", centroids], check=True)
-        print(f"{name}: restored")
+                        "--samples", samples, "--seed", seed, "--out", centroids], check=True,
+                       stdout=sys.stderr)
+        print(f"{name}: restored", file=sys.stderr)
     copy_records(args.source, args.exp)
 
 
@@ -222,6 +225,24 @@ def report(args):
     print("\n".join(lines))
 
 
+def check(args):
+    """Exits 1 unless every line of the report is in `args.file`, so a report whose numbers no
+    longer regenerate from the committed data fails CI."""
+    import contextlib
+    import io
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        report(args)
+    with open(args.file, encoding="utf-8") as f:
+        text = set(line.rstrip() for line in f)
+    missing = [line for line in printed.getvalue().splitlines()
+               if line.strip() and line not in text]
+    for line in missing:
+        print(f"{args.file}: not as the data regenerates it: {line}")
+    print(f"{len(missing)} of Part B's report lines missing from {args.file}", file=sys.stderr)
+    sys.exit(1 if missing else 0)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -239,8 +260,13 @@ def main():
     t.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
     t.add_argument("--from", dest="source", default=DATA)
     t.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
+    k = sub.add_parser("check", help="fail unless FILE holds Part B's report as the data regenerates it")
+    k.add_argument("file")
+    k.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
+    k.add_argument("--from", dest="source", default=DATA)
+    k.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
     args = ap.parse_args()
-    {"collect": collect, "restore": restore, "report": report}[args.command](args)
+    {"collect": collect, "restore": restore, "report": report, "check": check}[args.command](args)
 
 
 if __name__ == "__main__":
