@@ -5,7 +5,8 @@ comes, and any later session (or reader) rebuilds the experiment directory from 
 
     python3 tools/reproduction/part_b.py collect EXP --commit C [--steps LOG] [--into DIR]
     python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
-    python3 tools/reproduction/part_b.py report [EXP] [--from DIR] [--bin DIR]
+    python3 tools/reproduction/part_b.py report [EXP] [--from DIR] [--bin DIR] [--figures OUT]
+        [--into REPRODUCTION.md]
     python3 tools/reproduction/part_b.py check REPRODUCTION.md [EXP] [--from DIR] [--bin DIR]
 
 `collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
@@ -19,7 +20,9 @@ archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gait
 adapt`, `stats` and `figures` and `report.py` run on it as on the original. Default DIR:
 reproduction-data/adaptation. `report` restores into EXP (default target/part-b; maps already
 there are kept), runs `gaitmap-experiments quality` and `stats` on it and prints Part B's
-tables (report.py's, with the cost from the committed sessions); `check` fails unless every
+tables (report.py's, with the cost from the committed sessions), and with --figures copies the
+PNGs of `gaitmap-experiments figures` to OUT, and with --into writes the tables into that file
+between its two marker lines instead of printing them; `check` fails unless every
 line of that report is in the given file. Standard library only.
 """
 
@@ -196,11 +199,24 @@ def cost_table(source):
     return out
 
 
+# The lines between which `report --into` writes the tables.
+BEGIN = "<!-- Part B's tables: python3 tools/reproduction/part_b.py report --into REPRODUCTION.md -->"
+END = "<!-- end of Part B's tables -->"
+
+
 def report(args):
     restore(args)
     experiments = os.path.join(args.bin, "gaitmap-experiments")
     for step in ("quality", "stats"):
         subprocess.run([experiments, step, args.exp], check=True, stdout=subprocess.DEVNULL)
+    if getattr(args, "figures", None):
+        subprocess.run([experiments, "figures", args.exp], check=True, stdout=subprocess.DEVNULL)
+        os.makedirs(args.figures, exist_ok=True)
+        made = os.path.join(args.exp, "figures")
+        for name in sorted(os.listdir(made)):
+            if name.endswith(".png"):
+                shutil.copyfile(os.path.join(made, name), os.path.join(args.figures, name))
+                print(f"{args.figures}/{name}", file=sys.stderr)
     sys.path.insert(0, HERE)
     import report as tables
     from pathlib import Path
@@ -222,7 +238,20 @@ def report(args):
     lines += tables.progress_table(exp, small, large)
     lines.append("### Cost\n")
     lines += cost_table(args.source)
-    print("\n".join(lines))
+    text = "\n".join(lines)
+    if getattr(args, "into", None):
+        with open(args.into, encoding="utf-8") as f:
+            document = f.read()
+        if BEGIN not in document or END not in document:
+            sys.exit(f"{args.into} lacks the marker lines {BEGIN!r} and {END!r}")
+        head, rest = document.split(BEGIN, 1)
+        tail = rest.split(END, 1)[1]
+        with open(args.into + ".tmp", "w", encoding="utf-8") as f:
+            f.write(f"{head}{BEGIN}\n{text}\n{END}{tail}")
+        os.replace(args.into + ".tmp", args.into)
+        print(f"{args.into}: Part B's tables rewritten", file=sys.stderr)
+    else:
+        print(text)
 
 
 def check(args):
@@ -260,6 +289,8 @@ def main():
     t.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
     t.add_argument("--from", dest="source", default=DATA)
     t.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
+    t.add_argument("--figures", help="copy the experiment's PNG figures here")
+    t.add_argument("--into", help="write the tables into this file between its marker lines")
     k = sub.add_parser("check", help="fail unless FILE holds Part B's report as the data regenerates it")
     k.add_argument("file")
     k.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
