@@ -15,6 +15,9 @@ use std::path::PathBuf;
 
 type Client = pb::batches_client::BatchesClient<Authorized>;
 
+/// How long a wait for a batch runs before Python may handle a signal.
+const POLL: std::time::Duration = std::time::Duration::from_millis(100);
+
 /// A gaitmap master serving evaluations, and the runtime its calls run on.
 #[pyclass(module = "gaitmap._gaitmap", frozen)]
 pub struct Cluster {
@@ -98,26 +101,42 @@ impl Cluster {
             duration_s: duration,
         };
         let per_call = MAX_GENOMES_PER_BATCH * GENOME_LEN;
-        let replies = py.detach(|| {
-            self.runtime.block_on(async {
-                let calls = genes.chunks(per_call).map(|part| {
-                    let mut client = self.client.clone();
-                    let request = pb::EvaluateRequest {
-                        genomes: part.to_vec(),
-                        walk: Some(walk.clone()),
-                    };
-                    tokio::spawn(async move { client.evaluate(request).await })
+        let mut calls: Vec<_> = genes
+            .chunks(per_call)
+            .map(|part| {
+                let mut client = self.client.clone();
+                let request = pb::EvaluateRequest {
+                    genomes: part.to_vec(),
+                    walk: Some(walk.clone()),
+                };
+                self.runtime
+                    .spawn(async move { client.evaluate(request).await })
+            })
+            .collect();
+        // Waited for a tenth of a second at a time, so Ctrl-C in Python stops the wait (the
+        // master walks the batch to its end and drops the results).
+        let mut replies = Vec::with_capacity(calls.len());
+        for i in 0..calls.len() {
+            loop {
+                let call = &mut calls[i];
+                let waited = py.detach(|| {
+                    self.runtime
+                        .block_on(async { tokio::time::timeout(POLL, call).await })
                 });
-                let mut replies = Vec::new();
-                for call in calls.collect::<Vec<_>>() {
-                    match call.await {
-                        Ok(reply) => replies.push(reply.map(|r| r.into_inner())),
-                        Err(e) => replies.push(Err(tonic::Status::internal(e.to_string()))),
+                match waited {
+                    Ok(Ok(reply)) => replies.push(reply.map(|r| r.into_inner())),
+                    Ok(Err(e)) => replies.push(Err(tonic::Status::internal(e.to_string()))),
+                    Err(_) => {
+                        if let Err(interrupted) = py.check_signals() {
+                            calls.iter().for_each(|c| c.abort());
+                            return Err(interrupted);
+                        }
+                        continue;
                     }
                 }
-                replies
-            })
-        });
+                break;
+            }
+        }
         let mut walks = Walks {
             performance: Vec::new(),
             descriptors: Vec::new(),

@@ -4,8 +4,10 @@ of the repository), as CI builds them before it builds the wheel."""
 
 import json
 import os
+import signal
 import socket
 import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -266,3 +268,32 @@ def test_a_cluster_walks_as_in_process_when_a_worker_dies_mid_batch(cluster, sma
 def test_an_unreachable_cluster_is_a_connection_error():
     with pytest.raises(ConnectionError, match="cannot reach the master"):
         gaitmap.Cluster(f"http://127.0.0.1:{free_port()}")
+
+
+def test_ctrl_c_stops_a_wait_for_a_cluster_without_workers(tmp_path):
+    port = free_port()
+    log = tmp_path / "master.log"
+    with open(log, "w") as out:
+        master = subprocess.Popen([str(BIN / "gaitmap-master"), "backend", "--listen",
+                                   f"127.0.0.1:{port}"], stdout=out, stderr=out)
+    try:
+        script = ("import gaitmap, numpy as np, sys\n"
+                  f"c = gaitmap.Cluster('http://127.0.0.1:{port}')\n"
+                  "print('waiting', flush=True)\n"
+                  "try:\n"
+                  "    c.evaluate(np.full((20, 32), 0.5))\n"
+                  "except KeyboardInterrupt:\n"
+                  "    print('interrupted', flush=True)\n")
+        deadline = time.time() + 60
+        while "serving gRPC" not in log.read_text():
+            assert time.time() < deadline and master.poll() is None, log.read_text()
+            time.sleep(0.1)
+        client = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+        assert client.stdout.readline().strip() == "waiting"
+        time.sleep(1.0)
+        client.send_signal(signal.SIGINT)
+        out, _ = client.communicate(timeout=10)
+        assert out.strip() == "interrupted"
+    finally:
+        master.kill()
+        master.wait()
