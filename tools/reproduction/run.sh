@@ -1,8 +1,9 @@
 #!/bin/sh
-# The reduced-scale reproduction that REPRODUCTION.md reports: six maps (100 and 200 niches,
-# seeds 1-3), M-BOA on every map under the 22 cases of S0-S4 with both presets, the statistics
-# and the figures. Every step skips what is already done, so running it again after a stop
-# continues where it stopped; each step's start and end go to DIR/progress.log.
+# Part B of REPRODUCTION.md in one command: six maps (500 and 1,000 niches, seeds 1-3, 60,000
+# evaluations each), M-BOA on every map under the 22 cases of S0-S4 with both presets, the
+# statistics and the figures. Every step skips what is already done, so running it again after a
+# stop continues where it stopped; each step's start and end go to DIR/progress.log. About 8
+# hours on 2 cores; the earlier reduced run was SIZES=100,200 BUDGET=10000 BATCH=12.
 #
 #   tools/reproduction/run.sh [DIR]          (default DIR: reproduction)
 #
@@ -13,10 +14,10 @@ set -eu
 
 DIR=${1:-reproduction}
 BIN=${BIN:-target/release}
-SIZES=${SIZES:-100,200}
+SIZES=${SIZES:-500,1000}
 REPEATS=${REPEATS:-3}
-BUDGET=${BUDGET:-10000}
-BATCH=${BATCH:-12}
+BUDGET=${BUDGET:-60000}
+BATCH=${BATCH:-60}
 FLAGS=${FLAGS:-}
 E="$BIN/gaitmap-experiments"
 
