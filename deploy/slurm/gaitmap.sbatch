@@ -34,7 +34,7 @@ export GAITMAP_TOKEN=${GAITMAP_TOKEN:-$(head -c 24 /dev/urandom | base64)}
 master_host=$(scontrol show hostnames "$SLURM_JOB_NODELIST" | head -n 1)
 
 if [ -f "$run_dir/config.toml" ]; then
-  master=("$bin/gaitmap-master" resume "$run_dir")
+  master=("$bin/gaitmap-master" resume "$run_dir" "$@")
   echo "$(date -Is) job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}): resuming $run_dir"
 else
   master=("$bin/gaitmap-master" run --out "$run_dir" "$@")

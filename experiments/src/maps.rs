@@ -61,16 +61,15 @@ fn run_flags(plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
 }
 
 /// The `gaitmap-master` arguments that build map `seed` of size `niches` in `dir`, or continue
-/// it when the directory already holds a run.
+/// it when the directory already holds a run. Both carry the same flags: `resume` refuses any
+/// that would change the run, and keeps its worker flags (--listen, --no-http, ...).
 pub fn master_args(dir: &Path, plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
-    if dir.join("config.toml").exists() {
-        return vec!["resume".into(), dir.display().to_string()];
-    }
-    let mut args = vec![
-        "run".to_string(),
-        "--out".to_string(),
-        dir.display().to_string(),
-    ];
+    let dir = dir.display().to_string();
+    let mut args = if Path::new(&dir).join("config.toml").exists() {
+        vec!["resume".to_string(), dir]
+    } else {
+        vec!["run".to_string(), "--out".to_string(), dir]
+    };
     args.extend(run_flags(plan, niches, seed));
     args
 }
@@ -250,7 +249,19 @@ mod tests {
         );
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("config.toml"), "").unwrap();
-        assert_eq!(master_args(&dir, &plan, 20_000, 2), ["resume", d.as_str()]);
+        assert_eq!(
+            master_args(&dir, &plan, 20_000, 2),
+            [
+                "resume",
+                &d,
+                "--niches",
+                "20000",
+                "--seed",
+                "2",
+                "--preset",
+                "paper-20k"
+            ]
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

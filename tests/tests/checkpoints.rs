@@ -83,14 +83,21 @@ fn start_and_wait(dir: &Path, out: &Path, lines: usize, scheduling: &str) -> Pro
 }
 
 fn resume(out: &Path) -> std::process::Output {
-    master(&[
+    resume_with(out, &[])
+}
+
+/// Resumes with settings flags beside the worker flags.
+fn resume_with(out: &Path, settings: &[&str]) -> std::process::Output {
+    let mut args: Vec<String> = vec![
         "resume".into(),
         out.display().to_string(),
         "--threads".into(),
         "2".into(),
         "--checkpoint-seconds".into(),
         "0".into(),
-    ])
+    ];
+    args.extend(settings.iter().map(|s| s.to_string()));
+    master(&args)
 }
 
 fn same_result(a: &Path, b: &Path) {
@@ -180,7 +187,23 @@ fn sigterm_checkpoints_and_exits_0_and_resume_finishes_the_run() {
     let size: usize = last.split_whitespace().nth(1).unwrap().parse().unwrap();
     let elites = std::fs::read_to_string(archive).unwrap().lines().count();
     assert_eq!(elites, size, "{archive} against {last}");
-    let resumed = resume(&out);
+    // The flags that started the run continue it; one that would change it is refused, naming
+    // the setting, and the run directory is left as it was.
+    let started = &FLAGS[..FLAGS.len() - 3];
+    let log_before = std::fs::read(out.join("log.dat")).unwrap();
+    let mut changed = started.to_vec();
+    changed[5] = "200000";
+    let refused = resume_with(&out, &changed);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr.contains("would change the run") && stderr.contains("budget = 200000"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(out.join("log.dat")).unwrap(), log_before);
+    let mut same = started.to_vec();
+    same.extend(["--scheduling", "pipelined"]);
+    let resumed = resume_with(&out, &same);
     assert!(
         resumed.status.success(),
         "{}",

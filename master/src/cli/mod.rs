@@ -34,7 +34,7 @@ pub enum Command {
     Run(run::RunArgs),
     /// Continue an interrupted run from its newest good checkpoint.
     #[command(
-        after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one."
+        after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n  gaitmap-master resume runs/20k-3 --preset paper-20k --seed 3   # the flags it started with\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one. Settings\nflags (--preset, --budget, ...) may be repeated but not changed: a job script or an experiment\ncan pass the same flags to run and resume."
     )]
     Resume(run::ResumeArgs),
     /// Ask a running master how its run is going (evaluations, elites, best), as JSON.

@@ -16,15 +16,26 @@ use std::time::Duration;
 /// Flags of `run`.
 #[derive(Args)]
 pub struct RunArgs {
-    /// Settings to start from.
-    #[arg(long, value_enum, default_value = "quick")]
-    preset: Preset,
-    /// A TOML config file (as written to a run directory's config.toml); replaces the preset.
-    #[arg(long)]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    settings: SettingsArgs,
     /// The run directory (default: runs/<preset>-seed<seed>).
     #[arg(long)]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    workers: WorkerArgs,
+}
+
+/// The flags that choose a run's settings. `run` builds its config from them; `resume` checks
+/// them against the config the run started with, so the command line that started a run (a
+/// job script's, an experiment's) continues it unchanged and a changed one is refused.
+#[derive(Args)]
+pub struct SettingsArgs {
+    /// Settings to start from [default: quick].
+    #[arg(long, value_enum)]
+    preset: Option<Preset>,
+    /// A TOML config file (as written to a run directory's config.toml); replaces the preset.
+    #[arg(long)]
+    config: Option<PathBuf>,
     /// What to evaluate: hexapod, rastrigin (instant) or arm (instant).
     #[arg(long)]
     task: Option<Task>,
@@ -55,10 +66,9 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     scheduling: Option<Scheduling>,
     /// Where computed centroids are cached (default: $XDG_CACHE_HOME/gaitmap or ~/.cache/gaitmap).
+    /// A resumed run reads the centroids its directory holds.
     #[arg(long)]
     cvt_cache: Option<PathBuf>,
-    #[command(flatten)]
-    workers: WorkerArgs,
 }
 
 /// Who evaluates, and how progress is saved.
@@ -130,10 +140,52 @@ pub struct ResumeArgs {
     /// The run directory.
     dir: PathBuf,
     #[command(flatten)]
+    settings: SettingsArgs,
+    #[command(flatten)]
     workers: WorkerArgs,
 }
 
-impl RunArgs {
+impl SettingsArgs {
+    /// The settings to start from, if the flags name them (a preset or a config file).
+    fn base(&self) -> Result<Option<RunConfig>> {
+        Ok(match (&self.config, self.preset) {
+            (Some(path), _) => Some(RunConfig::load(path)?),
+            (None, Some(preset)) => Some(RunConfig::preset(preset)),
+            (None, None) => None,
+        })
+    }
+
+    /// The config a new run gets: the base (the quick preset when none is named) with every
+    /// flag given put over it.
+    fn new_config(&self) -> Result<RunConfig> {
+        let mut config = self
+            .base()?
+            .unwrap_or_else(|| RunConfig::preset(Preset::Quick));
+        self.apply(&mut config);
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Refuses flags that would change the settings of the run in `dir`, which started with
+    /// `started`: a resumed run must go on as it began, or its checkpoints no longer fit it.
+    fn check_unchanged(&self, started: &RunConfig, dir: &Path) -> Result<()> {
+        let mut asked = self.base()?.unwrap_or_else(|| started.clone());
+        self.apply(&mut asked);
+        if asked == *started {
+            return Ok(());
+        }
+        let was = started.to_toml();
+        let was: Vec<&str> = was.lines().collect();
+        let asked = asked.to_toml();
+        let changed: Vec<&str> = asked.lines().filter(|l| !was.contains(l)).collect();
+        anyhow::bail!(
+            "the flags would change the run in {} ({}; see its config.toml): a resumed run keeps \
+             the settings it started with, so resume it without them or start a new run",
+            dir.display(),
+            changed.join(", ")
+        )
+    }
+
     /// Puts every flag given over the preset's or the config file's setting.
     fn apply(&self, config: &mut RunConfig) {
         if let Some(task) = self.task {
@@ -168,25 +220,22 @@ impl RunArgs {
 }
 
 pub(super) fn run(args: &RunArgs, stop: &AtomicBool) -> Result<()> {
-    let mut config = match &args.config {
-        Some(path) => RunConfig::load(path)?,
-        None => RunConfig::preset(args.preset),
-    };
-    args.apply(&mut config);
-    config.validate()?;
-    let stem = match &args.config {
+    let settings = &args.settings;
+    let config = settings.new_config()?;
+    let stem = match &settings.config {
         Some(p) => p
             .file_stem()
             .map_or("run".into(), |s| s.to_string_lossy().into_owned()),
-        None => args
+        None => settings
             .preset
+            .unwrap_or(Preset::Quick)
             .to_possible_value()
             .map_or("run".into(), |v| v.get_name().to_string()),
     };
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("{stem}-seed{}", config.engine.seed))
     });
-    let cache = args.cvt_cache.clone().unwrap_or_else(default_cache);
+    let cache = settings.cvt_cache.clone().unwrap_or_else(default_cache);
     let services = args.workers.services()?;
     let prepared = crate::run::start(
         &config,
@@ -200,6 +249,8 @@ pub(super) fn run(args: &RunArgs, stop: &AtomicBool) -> Result<()> {
 }
 
 pub(super) fn resume(args: &ResumeArgs, stop: &AtomicBool) -> Result<()> {
+    let started = RunConfig::load(&args.dir.join("config.toml"))?;
+    args.settings.check_unchanged(&started, &args.dir)?;
     let services = args.workers.services()?;
     let prepared = crate::run::reopen(&args.dir, args.workers.loop_settings()?)?;
     let config = prepared.config.clone();
