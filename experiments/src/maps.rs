@@ -221,47 +221,19 @@ mod tests {
             job_flags: Vec::new(),
         };
         let d = dir.display().to_string();
+        let flags = ["--niches", "20000", "--seed", "2", "--preset", "paper-20k"];
+        let with = |head: &[&str]| -> Vec<String> {
+            head.iter().chain(&flags).map(|s| s.to_string()).collect()
+        };
         assert_eq!(
             master_args(&dir, &plan, 20_000, 2),
-            [
-                "run",
-                "--out",
-                &d,
-                "--niches",
-                "20000",
-                "--seed",
-                "2",
-                "--preset",
-                "paper-20k"
-            ]
+            with(&["run", "--out", &d])
         );
-        assert_eq!(
-            job_args(&dir, &plan, 20_000, 2),
-            [
-                &d,
-                "--niches",
-                "20000",
-                "--seed",
-                "2",
-                "--preset",
-                "paper-20k"
-            ]
-        );
+        assert_eq!(job_args(&dir, &plan, 20_000, 2), with(&[&d]));
+        // A started run is resumed with the same flags (resume refuses any that change it).
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("config.toml"), "").unwrap();
-        assert_eq!(
-            master_args(&dir, &plan, 20_000, 2),
-            [
-                "resume",
-                &d,
-                "--niches",
-                "20000",
-                "--seed",
-                "2",
-                "--preset",
-                "paper-20k"
-            ]
-        );
+        assert_eq!(master_args(&dir, &plan, 20_000, 2), with(&["resume", &d]));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
