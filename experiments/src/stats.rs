@@ -33,11 +33,14 @@ pub fn welch(a: &[f64], b: &[f64]) -> Option<Welch> {
     if a.len() < 2 || b.len() < 2 {
         return None;
     }
-    let ((ma, va), (mb, vb)) = (mean_var(a), mean_var(b));
-    let (sa, sb) = (va / a.len() as f64, vb / b.len() as f64);
-    if sa + sb == 0.0 {
+    // Compared value by value: a mean of equal values can be off by rounding, and its tiny
+    // variance would give a meaningless t.
+    let constant = |x: &[f64]| x.iter().all(|v| *v == x[0]);
+    if constant(a) && constant(b) {
         return None;
     }
+    let ((ma, va), (mb, vb)) = (mean_var(a), mean_var(b));
+    let (sa, sb) = (va / a.len() as f64, vb / b.len() as f64);
     let t = (ma - mb) / (sa + sb).sqrt();
     let df =
         (sa + sb).powi(2) / (sa * sa / (a.len() as f64 - 1.0) + sb * sb / (b.len() as f64 - 1.0));
@@ -217,6 +220,39 @@ mod tests {
         assert!(close(pooled.mean_b, 0.335, 1e-12), "{}", pooled.mean_b);
         assert_eq!(row("trials", "S4", "100").n_a, 2);
     }
+
+    #[test]
+    fn each_quality_measure_is_compared_between_sizes_one_value_a_map() {
+        use gaitmap_common::qd::quality::MapQuality;
+        let map = |size: usize, coverage: f64, precision: f64| {
+            let quality = MapQuality {
+                global_performance: 0.5,
+                global_reliability: 0.8,
+                precision,
+                coverage,
+                qd_score: 1.0,
+            };
+            (size, quality)
+        };
+        let quality = [
+            map(100, 0.90, 0.7),
+            map(100, 0.92, 0.9),
+            map(100, 0.91, 0.8),
+            map(200, 0.80, 0.75),
+            map(200, 0.81, 0.85),
+        ];
+        let rows = compare(&[], &quality);
+        let row = |what: &str| rows.iter().find(|c| c.what == what).unwrap().welch;
+        let coverage = row("coverage").expect("the coverages vary");
+        assert_eq!((coverage.n_a, coverage.n_b), (3, 2));
+        assert!(close(coverage.mean_a, 0.91, 1e-12));
+        assert!(close(coverage.mean_b, 0.805, 1e-12));
+        assert!(coverage.p < 0.01, "{}", coverage.p);
+        assert!(row("precision").unwrap().p > 0.5);
+        // Values that vary in neither sample give no test rather than a made-up p.
+        assert!(row("global performance").is_none());
+        assert!(row("global reliability").is_none());
+    }
 }
 
 /// One line of the statistics report.
@@ -234,9 +270,19 @@ pub struct Comparison {
     pub welch: Option<Welch>,
 }
 
+/// The map-quality measures compared between sizes, one value per map: the paper tests global
+/// performance; the others show whether its coverage, reliability and precision differences are
+/// more than the spread between maps.
+const QUALITY_METRICS: [(&str, fn(&gaitmap_common::qd::quality::MapQuality) -> f64); 4] = [
+    ("global performance", |q| q.global_performance),
+    ("coverage", |q| q.coverage),
+    ("global reliability", |q| q.global_reliability),
+    ("precision", |q| q.precision),
+];
+
 /// The paper's comparisons: adapted vs tripod speed per size (damaged cases, S1-S4 pooled),
-/// and for each pair of sizes global performance, speed pooled over S1-S3 (the paper's claim
-/// that the smaller maps adapt to faster gaits), then speed and trials per scenario.
+/// and for each pair of sizes the map-quality measures, speed pooled over S1-S3 (the paper's
+/// claim that the smaller maps adapt to faster gaits), then speed and trials per scenario.
 pub fn compare(
     records: &[crate::adaptation::CaseRecord],
     quality: &[(usize, gaitmap_common::qd::quality::MapQuality)],
@@ -278,20 +324,22 @@ pub fn compare(
     }
     for (i, &a) in sizes.iter().enumerate() {
         for &b in &sizes[i + 1..] {
-            let gp = |s: usize| -> Vec<f64> {
-                quality
-                    .iter()
-                    .filter(|q| q.0 == s)
-                    .map(|q| q.1.global_performance)
-                    .collect()
-            };
-            out.push(Comparison {
-                what: "global performance".into(),
-                scenario: String::new(),
-                group_a: format!("{a}"),
-                group_b: format!("{b}"),
-                welch: welch(&gp(a), &gp(b)),
-            });
+            for (what, metric) in QUALITY_METRICS {
+                let of = |s: usize| -> Vec<f64> {
+                    quality
+                        .iter()
+                        .filter(|q| q.0 == s)
+                        .map(|q| metric(&q.1))
+                        .collect()
+                };
+                out.push(Comparison {
+                    what: what.into(),
+                    scenario: String::new(),
+                    group_a: format!("{a}"),
+                    group_b: format!("{b}"),
+                    welch: welch(&of(a), &of(b)),
+                });
+            }
             let by_size = |scenarios: &[&str], f: fn(&CaseRecord) -> f64| {
                 welch(
                     &pooled(CaseKind::Adapted, a, scenarios, f),
@@ -326,7 +374,8 @@ pub const GROUPING_NOTE: &str = "\
 Groupings: every value is one damage combination on one map (the tripod: one combination).
 * `adapted N` vs `tripod`, S1-S4: the best speed M-BOA found on the N-niche maps, over all 21
   damaged combinations (one or two legs) and all maps, against the tripod over the same 21.
-* `global performance`: one value per map (best speed / 0.5 m/s).
+* `global performance`, `coverage`, `global reliability`, `precision`: one value per map
+  (global performance is the best speed / 0.5 m/s).
 * A scenario `S1-S3` between sizes: the combinations of S1, S2 and S3 pooled, the paper's
   comparison for the smaller maps adapting to faster gaits.
 * A single scenario between sizes: only that scenario's combinations, on every map of each size.

@@ -188,23 +188,27 @@ def quality_table(exp, stats, small, large):
     path = exp / "quality.csv"
     with path.open() as f:
         rows = list(csv.DictReader(f))
+    # name in the table: (its value in quality.csv, the name of its test in stats.csv)
     cols = {
-        "coverage": lambda r: float(r["coverage"]),
-        "max speed (m/s)": lambda r: float(r["global_performance"]) * 0.5,
-        "global reliability": lambda r: float(r["global_reliability"]),
-        "precision": lambda r: float(r["precision"]),
+        "coverage": (lambda r: float(r["coverage"]), "coverage"),
+        "max speed (m/s)": (lambda r: float(r["global_performance"]) * 0.5, "global performance"),
+        "global reliability": (lambda r: float(r["global_reliability"]), "global reliability"),
+        "precision": (lambda r: float(r["precision"]), "precision"),
     }
-    out = ["**Claim 4: map quality** (mean over the maps of a size; min-max in brackets; "
-           "the paper's after 40 M evaluations)\n"]
-    out.append(f"| metric | {small} niches | {large} niches | paper 20k | paper 40k |")
-    out.append("|---|---|---|---|---|")
-    for name, get in cols.items():
+    out = ["**Claim 4: map quality** (mean over the maps of a size; min-max in brackets; p of "
+           "Welch's t-test between the sizes, one value a map; the paper's after 40 M "
+           "evaluations)\n"]
+    out.append(f"| metric | {small} niches | {large} niches | p | paper 20k | paper 40k |")
+    out.append("|---|---|---|---|---|---|")
+    for name, (get, test) in cols.items():
         cells = []
         for size in (small, large):
             v = [get(r) for r in rows if int(r["size"]) == size]
             cells.append(f"{fmt(mean(v))} ({fmt(min(v))}-{fmt(max(v))})")
+        p = find_stat(stats, test, "", str(small), str(large))
         p20, p40 = PAPER_QUALITY[name]
-        out.append(f"| {name} | {cells[0]} | {cells[1]} | {fmt(p20, 2 if name != 'max speed (m/s)' else 3)} | "
+        out.append(f"| {name} | {cells[0]} | {cells[1]} | {fmt_p(p)} | "
+                   f"{fmt(p20, 2 if name != 'max speed (m/s)' else 3)} | "
                    f"{fmt(p40, 2 if name != 'max speed (m/s)' else 3)} |")
     p = find_stat(stats, "global performance", "", str(small), str(large))
     out.append("")
