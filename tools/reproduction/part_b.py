@@ -173,7 +173,8 @@ def restore(args):
 
 def cost_table(source):
     """Per map: the commit that built it, its sessions, and the core-seconds per evaluation
-    between their first and last progress lines; then the paper's experiment at that price."""
+    between their first and last progress lines; then the paper's experiment at that price.
+    Returns the lines and the price."""
     out = ["| map | built by | sessions | evaluations timed | seconds | core-s per evaluation |",
            "|---|---|---|---|---|---|"]
     core_seconds = evaluations = 0.0
@@ -196,7 +197,23 @@ def cost_table(source):
     out += ["", f"At {per:.3f} core-seconds per evaluation, the paper's 40 maps x 40,001,430 "
             f"evaluations need {core_hours:,.0f} core-hours: {core_hours / 240 / 24:.1f} days on "
             "240 cores.", ""]
-    return out
+    return out, per
+
+
+def deciding_cost(source, most, per):
+    """What building maps up to `most` a size would cost at the measured price."""
+    maps = os.path.join(source, "maps")
+    names = os.listdir(maps)
+    budgets = {config_values(os.path.join(maps, n, "config.toml"))["budget"] for n in names}
+    if len(budgets) != 1:
+        sys.exit(f"error: the maps in {maps} have budgets {sorted(budgets)}: one was expected")
+    budget = int(budgets.pop())
+    sizes = {n.split("-")[0] for n in names}
+    more = most * len(sizes) - len(names)
+    hours = more * budget * per / 3600
+    return [f"Finding the paper's difference in every measure above needs {most} maps a size: "
+            f"{more} more maps of {budget:,} evaluations, {hours:,.0f} core-hours at "
+            f"{per:.3f} core-seconds per evaluation ({hours / 2 / 24:.1f} days on 2 cores).", ""]
 
 
 # The lines between which `report --into` writes the tables.
@@ -227,17 +244,25 @@ def report(args):
     if len(sizes) != 2:
         sys.exit(f"error: the maps have sizes {sizes}: the report compares exactly two")
     small, large = sizes
-    lines = []
+    lines, presets = [], []
     for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
         records = tables.read_records(exp / f"adaptation{suffix}" / "records.jsonl")
         if records:
             stats = tables.read_stats(exp / f"stats{suffix}.csv")
             lines += tables.adaptation_tables(records, stats, small, large, preset)
+            presets.append((preset, records))
     lines += tables.quality_table(exp, tables.read_stats(exp / "stats.csv"), small, large)
+    lines.append("### Per map\n")
+    lines += tables.per_map_table(exp, presets)
     lines.append("### The maps over their budget\n")
     lines += tables.progress_table(exp, small, large)
     lines.append("### Cost\n")
-    lines += cost_table(args.source)
+    cost, per = cost_table(args.source)
+    lines += cost
+    lines.append("### The scale that would decide the comparisons between sizes\n")
+    deciding, most = tables.deciding_table(exp, presets, small, large)
+    lines += deciding
+    lines += deciding_cost(args.source, most, per)
     text = "\n".join(lines)
     if getattr(args, "into", None):
         with open(args.into, encoding="utf-8") as f:

@@ -13,6 +13,7 @@ import csv
 import json
 import math
 import re
+import statistics
 import sys
 from datetime import datetime
 from pathlib import Path
@@ -99,6 +100,122 @@ def tripod_speed(record):
     return max(record["speed_m_per_s"], 0.0)
 
 
+def legs_named(failed):
+    """"1" -> "leg 1", "3,5" -> "legs 3 and 5"."""
+    legs = failed.split(",")
+    return f"leg {legs[0]}" if len(legs) == 1 else f"legs {', '.join(legs[:-1])} and {legs[-1]}"
+
+
+def adapted_s1_s3(records):
+    """Each map's mean adapted speed over the combinations of S1-S3, by map name."""
+    by = {}
+    for r in records:
+        if r["kind"] == "adapted" and r["scenario"] in ("S1", "S2", "S3"):
+            by.setdefault(r["map"], []).append(r["speed_m_per_s"])
+    return {name: mean(v) for name, v in by.items()}
+
+
+def read_quality(exp):
+    with (exp / "quality.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def per_map_table(exp, presets):
+    """Per map: its best intact gait, its mean adapted speed over S1-S3 and the cases where
+    the adapted gait beat the tripod, per preset; then the spread between maps of a size,
+    which is what the comparisons between sizes are up against."""
+    rows = read_quality(exp)
+    names = [preset for preset, _ in presets]
+    out = ["| map | best intact gait (m/s) | "
+           + " | ".join(f"S1-S3 adapted, {n} (m/s) | faster than the tripod, {n}" for n in names)
+           + " |", "|---|---|" + "---|---|" * len(names)]
+    by_preset = []
+    for _, records in presets:
+        tripod = {r["failed_legs"]: tripod_speed(r) for r in records if r["kind"] == "tripod"}
+        wins = {}
+        for r in records:
+            if r["kind"] == "adapted" and r["scenario"] in DAMAGED:
+                n, better = wins.get(r["map"], (0, 0))
+                wins[r["map"]] = (n + 1, better + (r["speed_m_per_s"] > tripod[r["failed_legs"]]))
+        by_preset.append((adapted_s1_s3(records), wins))
+    for row in rows:
+        name = row["map"]
+        cells = [fmt(float(row["global_performance"]) * 0.5)]
+        for speeds, wins in by_preset:
+            n, better = wins.get(name, (0, 0))
+            cells += [fmt(speeds.get(name)), f"{better} of {n}"]
+        out.append(f"| {name} | " + " | ".join(cells) + " |")
+    out.append("")
+    sizes = sorted({int(r["size"]) for r in rows})
+    spreads = []
+    for size in sizes:
+        best = [float(r["global_performance"]) * 0.5 for r in rows if int(r["size"]) == size]
+        parts = [f"best intact gait {fmt(sd(best))}"]
+        for name, (speeds, _) in zip(names, by_preset):
+            v = [speeds[r["map"]] for r in rows if int(r["size"]) == size and r["map"] in speeds]
+            parts.append(f"S1-S3 adapted {fmt(sd(v))} ({name})")
+        spreads.append(f"{size} niches {', '.join(parts)}")
+    out.append(f"Standard deviation between the maps of a size, m/s: {'; '.join(spreads)}.")
+    out.append("")
+    return out
+
+
+# The paper's differences between its sizes, relative to its larger maps: S1-S3 adapted speed
+# (20k 0.462 against 40k 0.396 m/s) and best speed (0.501 against 0.445).
+PAPER_RELATIVE = {
+    "S1-S3": (sum(PAPER_SPEED["small"][s] for s in ("S1", "S2", "S3"))
+              / sum(PAPER_SPEED["large"][s] for s in ("S1", "S2", "S3")) - 1.0),
+    "best speed": PAPER_QUALITY["max speed (m/s)"][0] / PAPER_QUALITY["max speed (m/s)"][1] - 1.0,
+}
+
+
+def maps_needed(spread, difference, alpha=0.05, power=0.8):
+    """Maps a size for a two-sided two-sample t-test, one value a map, to find `difference`
+    against a between-map standard deviation `spread`: the normal approximation plus
+    Guenther's correction for the t-distribution."""
+    z = statistics.NormalDist()
+    za, zb = z.inv_cdf(1 - alpha / 2), z.inv_cdf(power)
+    n = 2 * ((za + zb) * spread / abs(difference)) ** 2 + za * za / 4
+    return math.ceil(n)
+
+
+def beyond(maps, most=1000):
+    """A count of maps, or "> 1,000" where the difference is too small to find in practice."""
+    return f"> {most:,}" if maps > most else str(maps)
+
+
+def deciding_table(exp, presets, small, large):
+    """The comparisons between sizes left open, as maps a size needed to decide them (p < 0.05,
+    80 % power): for a difference of the paper's relative size, and for the one seen here.
+    Returns the lines and the largest count for the paper's difference."""
+    rows = read_quality(exp)
+    measures = [("best intact gait", "best speed",
+                 {r["map"]: float(r["global_performance"]) * 0.5 for r in rows})]
+    measures += [(f"S1-S3 adapted speed, {name}", "S1-S3", adapted_s1_s3(records))
+                 for name, records in presets]
+    out = ["| measure, one value a map | maps a size here | sd between maps | difference seen | "
+           "the paper's difference | that difference here | maps a size to find it | "
+           "maps a size to find the one seen |", "|---|---|---|---|---|---|---|---|"]
+    most = 0
+    for label, paper, values in measures:
+        of = [[values[r["map"]] for r in rows if int(r["size"]) == size and r["map"] in values]
+              for size in (small, large)]
+        spread = math.sqrt((sd(of[0]) ** 2 + sd(of[1]) ** 2) / 2)
+        seen = mean(of[0]) - mean(of[1])
+        paper_here = PAPER_RELATIVE[paper] * mean(of[1])
+        needed = maps_needed(spread, paper_here)
+        most = max(most, needed)
+        out.append(f"| {label} | {min(len(v) for v in of)} | {fmt(spread)} | {seen:+.3f} m/s | "
+                   f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {paper_here:+.3f} m/s | {needed} | "
+                   f"{beyond(maps_needed(spread, seen)) if seen else '-'} |")
+    out.append("")
+    out.append("(Differences: the smaller size minus the larger; the paper's relative to its "
+               "40k maps, applied to our larger maps. Two-sided t-test between the sizes at "
+               "p < 0.05 with 80 % power; the sd pooled over the two sizes.)")
+    out.append("")
+    return out, most
+
+
 def adaptation_tables(records, stats, small, large, preset):
     out = [f"### M-BOA preset {preset}\n"]
     adapted = [r for r in records if r["kind"] == "adapted"]
@@ -135,6 +252,11 @@ def adaptation_tables(records, stats, small, large, preset):
     out.append(f"Cases where the adapted gait is faster than the tripod under the same damage: "
                f"{small} niches {wins[small][0]} of {wins[small][1]}, "
                f"{large} niches {wins[large][0]} of {wins[large][1]}.")
+    losses = [f"{r['map']} with {legs_named(r['failed_legs'])} failed ({fmt(r['speed_m_per_s'])} "
+              f"against {fmt(tripod_speed(tripod[r['failed_legs']]))} m/s)"
+              for r in adapted if r["scenario"] in DAMAGED
+              and r["speed_m_per_s"] <= tripod_speed(tripod[r["failed_legs"]])]
+    out.append(f"Not faster: {'; '.join(losses) if losses else 'none'}.")
     out.append("")
     out.append("| Welch's t-test, S1-S4 pooled | mean adapted | mean tripod | p (ours) | p (paper) |")
     out.append("|---|---|---|---|---|")
@@ -327,11 +449,17 @@ def main():
     small, large = sizes
     lines = [f"## Tables ({small} niches in place of the paper's 20,000, {large} for its 40,000)\n"]
     stats = read_stats(exp / "stats.csv")
+    presets = []
     for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
         records = read_records(exp / f"adaptation{suffix}" / "records.jsonl")
         if records:
             lines += adaptation_tables(records, read_stats(exp / f"stats{suffix}.csv"), small, large, preset)
+            presets.append((preset, records))
     lines += quality_table(exp, stats, small, large)
+    lines.append("### Per map\n")
+    lines += per_map_table(exp, presets)
+    lines.append("### The scale that would decide the comparisons between sizes\n")
+    lines += deciding_table(exp, presets, small, large)[0]
     lines.append("### The maps over their budget\n")
     lines += progress_table(exp, small, large)
     lines.append("## Cost\n")
