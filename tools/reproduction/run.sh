@@ -1,8 +1,8 @@
 #!/bin/sh
-# Part B of REPRODUCTION.md in one command: six maps (500 and 1,000 niches, seeds 1-3, 60,000
+# Part B of REPRODUCTION.md in one command: eight maps (500 and 1,000 niches, seeds 1-4, 60,000
 # evaluations each), M-BOA on every map under the 22 cases of S0-S4 with both presets, the
 # statistics and the figures. Every step skips what is already done, so running it again after a
-# stop continues where it stopped; each step's start and end go to DIR/progress.log. About 8
+# stop continues where it stopped; each step's start and end go to DIR/progress.log. About 8-10
 # hours on 2 cores; the earlier reduced run was SIZES=100,200 BUDGET=10000 BATCH=12.
 #
 #   tools/reproduction/run.sh [DIR]          (default DIR: reproduction)
@@ -15,7 +15,7 @@ set -eu
 DIR=${1:-reproduction}
 BIN=${BIN:-target/release}
 SIZES=${SIZES:-500,1000}
-REPEATS=${REPEATS:-3}
+REPEATS=${REPEATS:-4}
 BUDGET=${BUDGET:-60000}
 BATCH=${BATCH:-60}
 FLAGS=${FLAGS:-}
