@@ -16,12 +16,12 @@ use std::time::Duration;
 /// Flags of `run`.
 #[derive(Args)]
 pub struct RunArgs {
-    #[command(flatten)]
-    settings: SettingsArgs,
     /// The run directory (default: runs/<preset>-seed<seed>).
     #[arg(long)]
     out: Option<PathBuf>,
-    #[command(flatten)]
+    #[command(flatten, next_help_heading = "The run's settings")]
+    settings: SettingsArgs,
+    #[command(flatten, next_help_heading = "Workers, services and checkpoints")]
     workers: WorkerArgs,
 }
 
@@ -139,9 +139,12 @@ impl WorkerArgs {
 pub struct ResumeArgs {
     /// The run directory.
     dir: PathBuf,
-    #[command(flatten)]
+    #[command(
+        flatten,
+        next_help_heading = "The run's settings (optional: they must match its config.toml)"
+    )]
     settings: SettingsArgs,
-    #[command(flatten)]
+    #[command(flatten, next_help_heading = "Workers, services and checkpoints")]
     workers: WorkerArgs,
 }
 
