@@ -30,7 +30,7 @@ pub struct Cli {
 pub enum Command {
     /// Build R maps per size (seeds 1..R), here or as cluster jobs, then their quality table.
     #[command(
-        after_help = "Examples:\n  gaitmap-experiments maps exp --sizes 20000,40000 --repeats 20 -- --preset paper-20k\n  gaitmap-experiments maps small --sizes 100,200 --repeats 2 -- --budget 8000\n  gaitmap-experiments maps exp --sizes 20000,40000 --repeats 20 --launcher slurm -- --preset paper-20k\n\nFlags after -- go to every `gaitmap-master run`. Finished maps are skipped and\ninterrupted ones resumed, so the same command continues an experiment."
+        after_help = "Examples:\n  gaitmap-experiments maps exp --sizes 20000,40000 --repeats 20 -- --preset paper-20k\n  gaitmap-experiments maps small --sizes 100,200 --repeats 2 -- --budget 8000\n  gaitmap-experiments maps exp --sizes 20000,40000 --repeats 20 --launcher slurm -- --preset paper-20k\n\nFlags after -- go to every `gaitmap-master run`, and to `resume` (which refuses any that\nwould change a run). Finished maps are skipped and interrupted ones resumed, so the same\ncommand continues an experiment."
     )]
     Maps(MapsArgs),
     /// The quality metrics of every finished map, per size, to DIR/quality.csv.
