@@ -3,7 +3,7 @@
 paper-40k presets, unchanged) beside the paper's published map-building logs.
 
     python3 tools/reproduction/paper_maps.py collect RUN_DIR... --commit C [--into DIR]
-    python3 tools/reproduction/paper_maps.py report [DIR] [--figures DIR]
+    python3 tools/reproduction/paper_maps.py report [DIR] [--figures DIR] [--into REPRODUCTION.md]
     python3 tools/reproduction/paper_maps.py check REPRODUCTION.md [DIR]
 
 `collect` copies what a map leaves that the report needs into the committed data folder
@@ -11,8 +11,9 @@ paper-40k presets, unchanged) beside the paper's published map-building logs.
 sessions that built it (sessions.tsv, with their wall seconds), and map.json (the commit that
 built it, its size and seed). It does not copy checkpoints or centroids (the preset regenerates
 them). `report` prints the Markdown tables of Part A from that folder alone (the paper's logs
-are copied into it as paper_logs.tsv) and writes one SVG figure per map size. Standard library
-only.
+are copied into it as paper_logs.tsv) and writes one SVG figure per map size; with --into it
+writes the tables into that file between its two marker lines instead of printing them.
+Standard library only.
 """
 
 import argparse
@@ -117,7 +118,27 @@ def measure_rows(name, pick_row, paper, ours, columns, table_cells=None):
     return lines
 
 
+# The lines between which `report --into` writes the tables.
+BEGIN = "<!-- Part A's tables: python3 tools/reproduction/paper_maps.py report --into REPRODUCTION.md -->"
+END = "<!-- end of Part A's tables -->"
+
+
 def report(args):
+    if getattr(args, "into", None):
+        import contextlib
+        import io
+        from markers import write_between
+        printed = io.StringIO()
+        with contextlib.redirect_stdout(printed):
+            tables(args)
+        write_between(args.into, BEGIN, END, printed.getvalue())
+        print(f"{args.into}: Part A's tables rewritten", file=sys.stderr)
+    else:
+        tables(args)
+
+
+def tables(args):
+    """Prints Part A's tables (and writes its figures) from the committed data."""
     data = args.data
     paper = read_paper_logs(os.path.join(data, "paper_logs.tsv"))
     maps = sorted(d for d in os.listdir(data) if os.path.exists(os.path.join(data, d, "map.json")))
@@ -292,7 +313,7 @@ def check(args):
     args.figures = None
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
-        report(args)
+        tables(args)
     with open(args.file, encoding="utf-8") as f:
         text = set(line.rstrip() for line in f)
     missing = [line for line in printed.getvalue().splitlines() if line.strip() and line not in text]
@@ -314,6 +335,7 @@ def main():
     r = sub.add_parser("report", help="the tables and figures of Part A")
     r.add_argument("data", nargs="?", default=DATA)
     r.add_argument("--figures", default=os.path.join(ROOT, "docs", "reproduction"))
+    r.add_argument("--into", help="write the tables into this file between its marker lines")
     k = sub.add_parser("check", help="fail unless FILE holds the report as the data regenerates it")
     k.add_argument("file")
     k.add_argument("data", nargs="?", default=DATA)

@@ -265,15 +265,8 @@ def report(args):
     lines += deciding_cost(args.source, most, per)
     text = "\n".join(lines)
     if getattr(args, "into", None):
-        with open(args.into, encoding="utf-8") as f:
-            document = f.read()
-        if BEGIN not in document or END not in document:
-            sys.exit(f"{args.into} lacks the marker lines {BEGIN!r} and {END!r}")
-        head, rest = document.split(BEGIN, 1)
-        tail = rest.split(END, 1)[1]
-        with open(args.into + ".tmp", "w", encoding="utf-8") as f:
-            f.write(f"{head}{BEGIN}\n{text}\n{END}{tail}")
-        os.replace(args.into + ".tmp", args.into)
+        from markers import write_between
+        write_between(args.into, BEGIN, END, text)
         print(f"{args.into}: Part B's tables rewritten", file=sys.stderr)
     else:
         print(text)
