@@ -177,10 +177,14 @@ impl SettingsArgs {
         if asked == *started {
             return Ok(());
         }
-        let was = started.to_toml();
-        let was: Vec<&str> = was.lines().collect();
-        let asked = asked.to_toml();
-        let changed: Vec<&str> = asked.lines().filter(|l| !was.contains(l)).collect();
+        // Both are the same struct written the same way, so their lines pair up.
+        let (was, asked) = (started.to_toml(), asked.to_toml());
+        let changed: Vec<&str> = asked
+            .lines()
+            .zip(was.lines())
+            .filter(|(a, w)| a != w)
+            .map(|(a, _)| a)
+            .collect();
         anyhow::bail!(
             "the flags would change the run in {} ({}; see its config.toml): a resumed run keeps \
              the settings it started with, so resume it without them or start a new run",
