@@ -64,8 +64,9 @@ fn run_flags(plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
 /// it when the directory already holds a run. Both carry the same flags: `resume` refuses any
 /// that would change the run, and keeps its worker flags (--listen, --no-http, ...).
 pub fn master_args(dir: &Path, plan: &MapPlan, niches: usize, seed: u64) -> Vec<String> {
+    let resuming = dir.join("config.toml").exists();
     let dir = dir.display().to_string();
-    let mut args = if Path::new(&dir).join("config.toml").exists() {
+    let mut args = if resuming {
         vec!["resume".to_string(), dir]
     } else {
         vec!["run".to_string(), "--out".to_string(), dir]

@@ -238,22 +238,8 @@ def report(args):
     import report as tables
     from pathlib import Path
     exp = Path(args.exp)
-    with (exp / "quality.csv").open() as f:
-        import csv
-        sizes = sorted({int(r["size"]) for r in csv.DictReader(f)})
-    if len(sizes) != 2:
-        sys.exit(f"error: the maps have sizes {sizes}: the report compares exactly two")
-    small, large = sizes
-    lines, presets = [], []
-    for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
-        records = tables.read_records(exp / f"adaptation{suffix}" / "records.jsonl")
-        if records:
-            stats = tables.read_stats(exp / f"stats{suffix}.csv")
-            lines += tables.adaptation_tables(records, stats, small, large, preset)
-            presets.append((preset, records))
-    lines += tables.quality_table(exp, tables.read_stats(exp / "stats.csv"), small, large)
-    lines.append("### Per map\n")
-    lines += tables.per_map_table(exp, presets)
+    small, large = tables.two_sizes(exp)
+    lines, presets = tables.claim_tables(exp, small, large)
     lines.append("### The maps over their budget\n")
     lines += tables.progress_table(exp, small, large)
     lines.append("### Cost\n")
@@ -262,7 +248,8 @@ def report(args):
     lines.append("### The scale that would decide the comparisons between sizes\n")
     deciding, most = tables.deciding_table(exp, presets, small, large)
     lines += deciding
-    lines += deciding_cost(args.source, most, per)
+    if most:
+        lines += deciding_cost(args.source, most, per)
     text = "\n".join(lines)
     if getattr(args, "into", None):
         from markers import write_between

@@ -120,6 +120,35 @@ def read_quality(exp):
         return list(csv.DictReader(f))
 
 
+def best_speed(row):
+    """A quality.csv row's best speed in m/s (global performance is it over 0.5 m/s)."""
+    return float(row["global_performance"]) * 0.5
+
+
+def two_sizes(exp):
+    """The two map sizes the report compares, smaller first."""
+    sizes = sorted({int(r["size"]) for r in read_quality(exp)})
+    if len(sizes) != 2:
+        sys.exit(f"error: {exp}/quality.csv has sizes {sizes}: the report compares exactly two")
+    return sizes
+
+
+def claim_tables(exp, small, large):
+    """The tables of the paper's four claims and the per-map table, from an experiment
+    directory; returns the lines and each M-BOA preset's records."""
+    lines, presets = [], []
+    for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
+        records = read_records(exp / f"adaptation{suffix}" / "records.jsonl")
+        if records:
+            stats = read_stats(exp / f"stats{suffix}.csv")
+            lines += adaptation_tables(records, stats, small, large, preset)
+            presets.append((preset, records))
+    lines += quality_table(exp, read_stats(exp / "stats.csv"), small, large)
+    lines.append("### Per map\n")
+    lines += per_map_table(exp, presets)
+    return lines, presets
+
+
 def per_map_table(exp, presets):
     """Per map: its best intact gait, its mean adapted speed over S1-S3 and the cases where
     the adapted gait beat the tripod, per preset; then the spread between maps of a size,
@@ -140,7 +169,7 @@ def per_map_table(exp, presets):
         by_preset.append((adapted_s1_s3(records), wins))
     for row in rows:
         name = row["map"]
-        cells = [fmt(float(row["global_performance"]) * 0.5)]
+        cells = [fmt(best_speed(row))]
         for speeds, wins in by_preset:
             n, better = wins.get(name, (0, 0))
             cells += [fmt(speeds.get(name)), f"{better} of {n}"]
@@ -149,7 +178,7 @@ def per_map_table(exp, presets):
     sizes = sorted({int(r["size"]) for r in rows})
     spreads = []
     for size in sizes:
-        best = [float(r["global_performance"]) * 0.5 for r in rows if int(r["size"]) == size]
+        best = [best_speed(r) for r in rows if int(r["size"]) == size]
         parts = [f"best intact gait {fmt(sd(best))}"]
         for name, (speeds, _) in zip(names, by_preset):
             v = [speeds[r["map"]] for r in rows if int(r["size"]) == size and r["map"] in speeds]
@@ -187,10 +216,10 @@ def beyond(maps, most=1000):
 def deciding_table(exp, presets, small, large):
     """The comparisons between sizes left open, as maps a size needed to decide them (p < 0.05,
     80 % power): for a difference of the paper's relative size, and for the one seen here.
-    Returns the lines and the largest count for the paper's difference."""
+    Returns the lines and the largest count for the paper's difference (0 if none is known)."""
     rows = read_quality(exp)
     measures = [("best intact gait", "best speed",
-                 {r["map"]: float(r["global_performance"]) * 0.5 for r in rows})]
+                 {r["map"]: best_speed(r) for r in rows})]
     measures += [(f"S1-S3 adapted speed, {name}", "S1-S3", adapted_s1_s3(records))
                  for name, records in presets]
     out = ["| measure, one value a map | maps a size here | sd between maps | difference seen | "
@@ -203,11 +232,13 @@ def deciding_table(exp, presets, small, large):
         spread = math.sqrt((sd(of[0]) ** 2 + sd(of[1]) ** 2) / 2)
         seen = mean(of[0]) - mean(of[1])
         paper_here = PAPER_RELATIVE[paper] * mean(of[1])
-        needed = maps_needed(spread, paper_here)
-        most = max(most, needed)
+        # A size with one map (or none that varies) has no spread to plan from.
+        known = math.isfinite(spread) and spread > 0
+        needed = maps_needed(spread, paper_here) if known else None
+        most = max(most, needed or 0)
         out.append(f"| {label} | {min(len(v) for v in of)} | {fmt(spread)} | {seen:+.3f} m/s | "
-                   f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {paper_here:+.3f} m/s | {needed} | "
-                   f"{beyond(maps_needed(spread, seen)) if seen else '-'} |")
+                   f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {paper_here:+.3f} m/s | "
+                   f"{needed or '-'} | {beyond(maps_needed(spread, seen)) if known and seen else '-'} |")
     out.append("")
     out.append("(Differences: the smaller size minus the larger; the paper's relative to its "
                "40k maps, applied to our larger maps. Two-sided t-test between the sizes at "
@@ -307,13 +338,11 @@ def adaptation_tables(records, stats, small, large, preset):
 
 
 def quality_table(exp, stats, small, large):
-    path = exp / "quality.csv"
-    with path.open() as f:
-        rows = list(csv.DictReader(f))
+    rows = read_quality(exp)
     # name in the table: (its value in quality.csv, the name of its test in stats.csv)
     cols = {
         "coverage": (lambda r: float(r["coverage"]), "coverage"),
-        "max speed (m/s)": (lambda r: float(r["global_performance"]) * 0.5, "global performance"),
+        "max speed (m/s)": (best_speed, "global performance"),
         "global reliability": (lambda r: float(r["global_reliability"]), "global reliability"),
         "precision": (lambda r: float(r["precision"]), "precision"),
     }
@@ -340,7 +369,7 @@ def quality_table(exp, stats, small, large):
     out.append("| map | coverage | max speed (m/s) | reliability | precision | QD-score (m) |")
     out.append("|---|---|---|---|---|---|")
     for r in rows:
-        out.append(f"| {r['map']} | {fmt(float(r['coverage']))} | {fmt(float(r['global_performance']) * 0.5)} | "
+        out.append(f"| {r['map']} | {fmt(float(r['coverage']))} | {fmt(best_speed(r))} | "
                    f"{fmt(float(r['global_reliability']))} | {fmt(float(r['precision']))} | "
                    f"{fmt(float(r['qd_score']), 2)} |")
     out.append("")
@@ -442,22 +471,10 @@ def cost_table(exp):
 
 def main():
     exp = Path(sys.argv[1] if len(sys.argv) > 1 else "reproduction")
-    with (exp / "quality.csv").open() as f:
-        sizes = sorted({int(r["size"]) for r in csv.DictReader(f)})
-    if len(sizes) != 2:
-        sys.exit(f"error: {exp}/quality.csv has sizes {sizes}: the report compares exactly two")
-    small, large = sizes
+    small, large = two_sizes(exp)
     lines = [f"## Tables ({small} niches in place of the paper's 20,000, {large} for its 40,000)\n"]
-    stats = read_stats(exp / "stats.csv")
-    presets = []
-    for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
-        records = read_records(exp / f"adaptation{suffix}" / "records.jsonl")
-        if records:
-            lines += adaptation_tables(records, read_stats(exp / f"stats{suffix}.csv"), small, large, preset)
-            presets.append((preset, records))
-    lines += quality_table(exp, stats, small, large)
-    lines.append("### Per map\n")
-    lines += per_map_table(exp, presets)
+    claims, presets = claim_tables(exp, small, large)
+    lines += claims
     lines.append("### The scale that would decide the comparisons between sizes\n")
     lines += deciding_table(exp, presets, small, large)[0]
     lines.append("### The maps over their budget\n")

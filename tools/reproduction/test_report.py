@@ -59,6 +59,17 @@ class Tables(unittest.TestCase):
         # the same order, and the largest of the counts is returned.
         self.assertEqual(most, max(needed, int(lines[3].split("|")[7])))
 
+    def test_one_map_a_size_gives_no_count_rather_than_a_made_up_one(self):
+        rows = report.read_quality(self.exp)
+        with (self.exp / "quality.csv").open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(r for r in rows if r["seed"] == "1")
+        lines, most = report.deciding_table(self.exp, self.presets, 100, 200)
+        self.assertEqual(most, 0)
+        row = next(line for line in lines if line.startswith("| best intact gait |"))
+        self.assertTrue(row.endswith("| - | - |"), row)
+
     def test_per_map_rows_count_the_cases_faster_than_the_tripod(self):
         lines = report.per_map_table(self.exp, self.presets)
         row = next(line for line in lines if line.startswith("| 200-seed1 |"))
