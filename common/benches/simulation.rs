@@ -4,7 +4,10 @@
 //! (the undamaged tripod and the 21 damaged cases against the reference simulator). Prints
 //! figures only.
 //!
-//! Run: `cargo bench -p gaitmap-common --bench simulation`
+//! Run: `cargo bench -p gaitmap-common --bench simulation`. With
+//! `GAITMAP_OFFSPRING_COSTS=FILE` it also writes each timed offspring's outcome class and
+//! milliseconds to FILE (TSV), the costs the cluster benchmark (`--bench utilisation`) draws
+//! its workers' per-genome times from.
 
 use gaitmap_common::hexapod::controller::GaitController;
 use gaitmap_common::hexapod::gaits::ReferenceGait;
@@ -17,6 +20,7 @@ use gaitmap_common::sim::reference::{
     damaged_tripod_speeds, DAMAGED_TOLERANCE, DAMAGED_TRIPOD_SPEEDS, TRIPOD_SPEED,
 };
 use gaitmap_common::sim::{Mode, SimSettings, Simulator, Termination};
+use gaitmap_common::util::files::write_atomic;
 use rand::{Rng, SeedableRng};
 use std::sync::Arc;
 use std::time::Instant;
@@ -123,8 +127,14 @@ fn offspring(sim: &Simulator) {
     let mut genomes = engine.breed();
     genomes.extend(engine.breed());
 
-    // Per class: count and seconds.
+    // Per class: count and seconds; and each genome's class and milliseconds.
     let mut classes = [(0usize, 0.0f64); 3];
+    let mut costs = format!(
+        "# Each bred genome's cost: one 5-s map-building evaluation on one core of {} logical \
+         CPUs (GAITMAP_OFFSPRING_COSTS=FILE cargo bench -p gaitmap-common --bench simulation)\n\
+         # outcome\tms\n",
+        cpus()
+    );
     let start = Instant::now();
     for genes in genomes.chunks_exact(GENOME_LEN) {
         let genome = Genome(genes.try_into().expect("whole genomes"));
@@ -135,8 +145,18 @@ fn offspring(sim: &Simulator) {
             Termination::Completed => 2,
             _ => 1,
         };
+        let seconds = one.elapsed().as_secs_f64();
         classes[class].0 += 1;
-        classes[class].1 += one.elapsed().as_secs_f64();
+        classes[class].1 += seconds;
+        let outcome = ["infeasible", "ended-early", "completed"][class];
+        costs.push_str(&format!("{outcome}\t{:.3}\n", seconds * 1e3));
+    }
+    if let Ok(path) = std::env::var("GAITMAP_OFFSPRING_COSTS") {
+        if let Err(e) = write_atomic(std::path::Path::new(&path), costs.as_bytes()) {
+            eprintln!("cannot write {path}: {e}");
+            std::process::exit(2);
+        }
+        println!("  each offspring's cost written to {path}");
     }
     let total = start.elapsed().as_secs_f64();
     let n = genomes.len() / GENOME_LEN;
