@@ -11,7 +11,7 @@
 //! `--budget E` (default 1,000,000).
 
 use gaitmap_common::qd::evaluators::Task;
-use gaitmap_e2e::{http_get, process_figures, scratch, BenchMaster};
+use gaitmap_e2e::{bench_option, http_get, process_figures, scratch, BenchMaster};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -26,18 +26,6 @@ struct Tally {
     accepted_chunks: u64,
     late_chunks: u64,
     other_chunks: u64,
-}
-
-fn option(name: &str, default: u64) -> u64 {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{name} takes a number"))
-        })
-        .unwrap_or(default)
 }
 
 async fn worker(url: String, fingerprint: String, ms_per_genome: u64, name: String) -> Tally {
@@ -142,9 +130,9 @@ fn soft_limit_line() -> String {
 }
 
 fn main() {
-    let workers = option("--workers", 1000) as usize;
-    let ms_per_genome = option("--ms-per-genome", 20);
-    let budget = option("--budget", 1_000_000);
+    let workers = bench_option("--workers", 1000) as usize;
+    let ms_per_genome = bench_option("--ms-per-genome", 20);
+    let budget = bench_option("--budget", 1_000_000);
     let batch = 10 * workers as u64;
     let fingerprint =
         gaitmap_common::sim::Simulator::new(gaitmap_common::sim::SimSettings::default())

@@ -19,7 +19,7 @@
 
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_e2e::{
-    binary, free_port, process_figures, scratch, wait_for_port, BenchMaster, Process,
+    bench_option, binary, free_port, process_figures, scratch, wait_for_port, BenchMaster, Process,
 };
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
@@ -79,18 +79,6 @@ fn offspring_costs() -> Vec<f64> {
                 .unwrap_or_else(|| panic!("{OFFSPRING_COSTS}: not `outcome<TAB>ms`: {l}"))
         })
         .collect()
-}
-
-fn option(name: &str, default: u64) -> u64 {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{name} takes a number"))
-        })
-        .unwrap_or(default)
 }
 
 /// What one worker did.
@@ -245,9 +233,9 @@ fn run_workers(
 fn cluster(runtime: &tokio::runtime::Runtime, fingerprint: &str) {
     let costs = Arc::new(offspring_costs());
     let mean_ms = costs.iter().sum::<f64>() / costs.len() as f64;
-    let workers = option("--workers", 240);
-    let generations = option("--generations", 40);
-    let batch = option("--batch", PAPER_BATCH);
+    let workers = bench_option("--workers", 240);
+    let generations = bench_option("--generations", 40);
+    let batch = bench_option("--batch", PAPER_BATCH);
     let budget = batch * generations;
     println!(
         "cluster: {workers} workers, 40,000 niches, batches of {batch} (chunks of 10), \

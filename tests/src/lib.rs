@@ -203,6 +203,19 @@ pub fn process_figures(pid: u32) -> (u64, usize, f64) {
     (rss, fds, (ticks(11) + ticks(12)) / 100.0)
 }
 
+/// A benchmark's numeric option from its command line (`-- --name N`), or `default`.
+pub fn bench_option(name: &str, default: u64) -> u64 {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .map(|v| {
+            v.parse()
+                .unwrap_or_else(|_| panic!("{name} takes a number"))
+        })
+        .unwrap_or(default)
+}
+
 /// The user's CVT cache (`~/.cache/gaitmap`), which benchmarks share so that the 40,000-niche
 /// CVT is computed once per machine rather than once per run.
 pub fn user_cvt_cache() -> PathBuf {
