@@ -136,6 +136,11 @@ fn the_paper_presets_are_named_as_documented() {
         usage.contains("paper-20k") && usage.contains("paper-40k"),
         "{usage}"
     );
+    // clap reads `{n}` in help text as a line break: the files are named with capitals.
+    assert!(
+        usage.contains("archive_N.dat dumps") && usage.contains("centroids_K_DIM.dat"),
+        "{usage}"
+    );
     let bad = master(&["run", "--preset", "paper-30k"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(
