@@ -12,7 +12,7 @@ use std::path::Path;
 /// A named starting point for a run's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
-    /// 200 niches and 10,000 evaluations in batches of 100: about 5 minutes on 2 cores, nearly
+    /// 200 niches and 10,000 evaluations in batches of 100: about 2 minutes on 2 cores, nearly
     /// all of it spent on offspring (random genomes are cheap: most are infeasible or collide at
     /// once, and 1 % of 200 niches is soon filled).
     Quick,
