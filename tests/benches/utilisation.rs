@@ -83,11 +83,31 @@ fn offspring_costs() -> Vec<f64> {
 
 /// What one worker did.
 struct Work {
-    busy: Duration,
+    /// When it was told the run had finished.
     end: Instant,
-    genomes: u64,
     /// When each chunk's evaluation started and ended, and its genomes.
     chunks: Vec<(Instant, Instant, u64)>,
+}
+
+impl Work {
+    fn genomes(&self) -> u64 {
+        self.chunks.iter().map(|&(_, _, n)| n).sum()
+    }
+
+    /// Seconds spent evaluating between `from` and `to`.
+    fn busy_between(&self, from: Instant, to: Instant) -> f64 {
+        self.chunks
+            .iter()
+            .map(|&(start, end, _)| {
+                let (start, end) = (start.max(from), end.min(to));
+                if end > start {
+                    (end - start).as_secs_f64()
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
 }
 
 async fn worker(url: String, name: String, mut cost: Cost, fingerprint: String) -> Work {
@@ -106,7 +126,7 @@ async fn worker(url: String, name: String, mut cost: Cost, fingerprint: String) 
         .into_inner();
     let task: Task = join.task.parse().expect("a known task");
     let evaluator = task.evaluator(join.duration_s, 1).expect("an evaluator");
-    let (mut busy, mut genomes, mut chunks) = (Duration::ZERO, 0, Vec::new());
+    let mut chunks = Vec::new();
     loop {
         let reply = client
             .lease(pb::LeaseRequest {
@@ -118,9 +138,7 @@ async fn worker(url: String, name: String, mut cost: Cost, fingerprint: String) 
             .into_inner();
         if reply.finished {
             return Work {
-                busy,
                 end: Instant::now(),
-                genomes,
                 chunks,
             };
         }
@@ -129,8 +147,6 @@ async fn worker(url: String, name: String, mut cost: Cost, fingerprint: String) 
             let results = evaluator.evaluate(&chunk.genomes);
             let n = (chunk.genomes.len() / evaluator.genome_len()) as u64;
             tokio::time::sleep(cost.of(n)).await;
-            busy += started.elapsed();
-            genomes += n;
             chunks.push((started, Instant::now(), n));
             client
                 .submit(pb::SubmitRequest {
@@ -162,12 +178,18 @@ fn main() {
     cluster(&runtime, &fingerprint);
 }
 
-/// The workers' busy time over their wall time, in per cent of all of them.
+/// The workers' busy time between `from` and `to` over that time, in per cent of all of them;
+/// and the seconds between.
+fn busy_share_between(work: &[Work], from: Instant, to: Instant) -> (f64, f64) {
+    let busy: f64 = work.iter().map(|w| w.busy_between(from, to)).sum();
+    let window = (to - from).as_secs_f64();
+    (100.0 * busy / (window * work.len() as f64), window)
+}
+
+/// The workers' busy share over the whole run, from `start` to the last one's end.
 fn busy_share(work: &[Work], start: Instant) -> (f64, f64) {
     let end = work.iter().map(|w| w.end).max().expect("workers");
-    let wall = (end - start).as_secs_f64();
-    let busy: f64 = work.iter().map(|w| w.busy.as_secs_f64()).sum();
-    (100.0 * busy / (wall * work.len() as f64), wall)
+    busy_share_between(work, start, end)
 }
 
 /// The workers' busy share in the steady state: between the moments 10 % and 90 % of the
@@ -190,21 +212,7 @@ fn steady_busy_share(work: &[Work]) -> (f64, f64) {
             .map(|&(at, _)| at)
             .expect("chunks")
     };
-    let (from, to) = (moment(0.1), moment(0.9));
-    let busy: f64 = work
-        .iter()
-        .flat_map(|w| w.chunks.iter())
-        .map(|&(start, end, _)| {
-            let (start, end) = (start.max(from), end.min(to));
-            if end > start {
-                (end - start).as_secs_f64()
-            } else {
-                0.0
-            }
-        })
-        .sum();
-    let window = (to - from).as_secs_f64();
-    (100.0 * busy / (window * work.len() as f64), window)
+    busy_share_between(work, moment(0.1), moment(0.9))
 }
 
 /// Runs `costs.len()` workers against the master at `url` until it finishes.
@@ -278,7 +286,7 @@ fn cluster(runtime: &tokio::runtime::Runtime, fingerprint: &str) {
         let peak_kb = sampler.join().expect("sampler");
         let (busy, wall) = busy_share(&work, start);
         let (steady, window) = steady_busy_share(&work);
-        let genomes: u64 = work.iter().map(|w| w.genomes).sum();
+        let genomes: u64 = work.iter().map(Work::genomes).sum();
         println!(
             "  {scheduling:>12}: {steady:.1} % busy in the steady state ({window:.1} s between 10 % \
              and 90 % of the genomes), {busy:.1} % over the whole {wall:.1} s; {:.0} evaluations/s \
@@ -337,8 +345,8 @@ fn uneven_workers(runtime: &tokio::runtime::Runtime, fingerprint: &str) {
                 .map(|(w, ms)| {
                     format!(
                         "{ms} ms/genome: {:.0} % busy, {} genomes",
-                        100.0 * w.busy.as_secs_f64() / wall,
-                        w.genomes
+                        100.0 * w.busy_between(start, w.end) / wall,
+                        w.genomes()
                     )
                 })
                 .collect();
