@@ -3,6 +3,9 @@
 # task (srun --multi-prog), each task logging to its own file. Before the wall time runs out
 # Slurm sends SIGTERM (--signal): the master writes a checkpoint and exits, the workers hand
 # their chunks back, and this script requeues the job, which then resumes from the checkpoint.
+# A master killed outright before its first checkpoint (a node lost in the first minutes) is
+# requeued too, up to GAITMAP_RETRIES times (default 3): `resume` then starts the run again
+# from its config.toml.
 #
 #   sbatch deploy/slurm/gaitmap.sbatch RUN_DIR [gaitmap-master run flags...]
 #   sbatch --ntasks=240 --time=48:00:00 deploy/slurm/gaitmap.sbatch runs/20k-1 --preset paper-20k
@@ -62,6 +65,11 @@ if [ -f "$run_dir/summary.json" ]; then
 fi
 if ls "$run_dir"/checkpoint-*.bin >/dev/null 2>&1; then
   echo "$(date -Is) job $SLURM_JOB_ID: interrupted (srun status $status); requeueing to resume"
+  scontrol requeue "$SLURM_JOB_ID"
+  exit 0
+fi
+if [ -f "$run_dir/config.toml" ] && [ "${SLURM_RESTART_COUNT:-0}" -lt "${GAITMAP_RETRIES:-3}" ]; then
+  echo "$(date -Is) job $SLURM_JOB_ID: stopped before its first checkpoint (srun status $status); requeueing to start it again"
   scontrol requeue "$SLURM_JOB_ID"
   exit 0
 fi

@@ -9,6 +9,27 @@ pub use gaitmap_common::qd::evaluators::Task;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Most archive dumps a run writes before its final one when its dump period is fitted
+/// ([`RunConfig::fit_dump_period`]).
+pub const MOST_DUMPS: u64 = 10;
+
+/// The smallest of 1, 2 and 5 times a power of ten that is at least `n`: dump periods a reader
+/// of the run directory recognises (archive_200000.dat, not archive_183000.dat).
+fn round_up_to_1_2_5(n: u64) -> u64 {
+    let mut power = 1u64;
+    loop {
+        for step in [1, 2, 5] {
+            if let Some(v) = power.checked_mul(step).filter(|&v| v >= n) {
+                return v;
+            }
+        }
+        match power.checked_mul(10) {
+            Some(next) => power = next,
+            None => return n,
+        }
+    }
+}
+
 /// A named starting point for a run's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
@@ -176,6 +197,22 @@ impl RunConfig {
         )
     }
 
+    /// Raises the dump period when the one set would not fit the run: at most [`MOST_DUMPS`]
+    /// dumps before the final one (so the dumps take at most that many times the final
+    /// archive's space, whatever the niches and the budget) and none more often than every two
+    /// evaluations per niche (each dump writes every elite as text). The presets fit as they
+    /// are; a preset with more niches or a larger budget gets a longer period.
+    pub fn fit_dump_period(&mut self) {
+        let fewest = self
+            .engine
+            .budget
+            .div_ceil(MOST_DUMPS)
+            .max(2 * self.niches as u64);
+        if self.engine.dump_period < fewest {
+            self.engine.dump_period = round_up_to_1_2_5(fewest);
+        }
+    }
+
     /// Descriptor dimension of the task.
     pub fn descriptor_dim(&self) -> usize {
         self.task.descriptor_dim()
@@ -226,6 +263,48 @@ mod tests {
         assert!(warning.contains("--dump-period 80000"), "{warning}");
         c.engine.budget = 2_000;
         assert_eq!(c.dump_warning(), None, "no dump before the end");
+    }
+
+    #[test]
+    fn a_fitted_dump_period_bounds_the_dumps_whatever_the_niches_and_budget() {
+        for preset in [Preset::Quick, Preset::Paper20k, Preset::Paper40k] {
+            let mut fitted = RunConfig::preset(preset);
+            fitted.fit_dump_period();
+            assert_eq!(
+                fitted,
+                RunConfig::preset(preset),
+                "{preset:?} fits as it is"
+            );
+        }
+        // The quick preset with the paper's 40,000 niches: no dump before the final one, where
+        // its 2,000 wrote the whole archive every 20 generations.
+        let mut c = RunConfig::preset(Preset::Quick);
+        c.niches = 40_000;
+        c.fit_dump_period();
+        assert_eq!(c.engine.dump_period, 100_000);
+        assert_eq!(c.dump_warning(), None);
+        for (niches, budget) in [
+            (200, 1_000_000),
+            (40_000, 40_000_000),
+            (7, 3),
+            (300, 123_457),
+        ] {
+            let mut c = RunConfig::preset(Preset::Quick);
+            c.niches = niches;
+            c.engine.budget = budget;
+            c.fit_dump_period();
+            let period = c.engine.dump_period;
+            assert!(
+                budget.div_ceil(period) <= MOST_DUMPS,
+                "{niches} {budget}: {period}"
+            );
+            assert!(period >= 2 * niches as u64, "{niches} {budget}: {period}");
+            assert_eq!(c.dump_warning(), None);
+        }
+        assert_eq!(round_up_to_1_2_5(1), 1);
+        assert_eq!(round_up_to_1_2_5(123_457), 200_000);
+        assert_eq!(round_up_to_1_2_5(30_001), 50_000);
+        assert_eq!(round_up_to_1_2_5(u64::MAX), u64::MAX);
     }
 
     #[test]

@@ -192,12 +192,12 @@ fn sigterm_checkpoints_and_exits_0_and_resume_finishes_the_run() {
     let started = &FLAGS[..FLAGS.len() - 3];
     let log_before = std::fs::read(out.join("log.dat")).unwrap();
     let mut changed = started.to_vec();
-    changed[5] = "200000";
+    changed[7] = "50";
     let refused = resume_with(&out, &changed);
     assert!(!refused.status.success());
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert!(
-        stderr.contains("would change the run") && stderr.contains("budget = 200000"),
+        stderr.contains("would change the run") && stderr.contains("batch_size = 50"),
         "{stderr}"
     );
     assert_eq!(std::fs::read(out.join("log.dat")).unwrap(), log_before);
@@ -280,27 +280,99 @@ fn a_corrupt_checkpoint_falls_back_and_a_changed_run_directory_is_refused() {
 }
 
 #[test]
-fn a_run_directory_without_checkpoints_is_refused() {
+fn a_run_directory_without_checkpoints_starts_again_and_ends_as_it_would_have() {
     let dir = scratch("no-checkpoint");
-    let run = reference(&dir, "generational");
-    for entry in std::fs::read_dir(&run).unwrap() {
+    let reference = reference(&dir, "generational");
+    // A run killed before its first checkpoint: its config, centroids and part of its log.
+    let out = dir.join("run");
+    let mut process = start_and_wait(&dir, &out, 50, "generational");
+    process.kill();
+    for entry in std::fs::read_dir(&out).unwrap() {
         let path = entry.unwrap().path();
-        if path
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .starts_with("checkpoint-")
-        {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with("checkpoint-") || name.starts_with("archive_") {
             std::fs::remove_file(path).unwrap();
         }
     }
-    let refused = resume(&run);
-    assert!(!refused.status.success());
-    let stderr = String::from_utf8_lossy(&refused.stderr);
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(stderr.contains("has no checkpoint"), "{stderr}");
+    assert!(
+        log_lines(&out) >= 50,
+        "the killed run had logged generations"
+    );
+    let resumed = resume(&out);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("has no checkpoint to continue from: the run starts again"),
+        "{stderr}"
+    );
+    same_result(&reference, &out);
     // Not a run directory at all: the missing config is named.
     std::fs::create_dir_all(dir.join("empty")).unwrap();
     let refused = resume(&dir.join("empty"));
     assert!(String::from_utf8_lossy(&refused.stderr).starts_with("error: cannot read the config"));
+}
+
+/// `run_args` with another budget.
+fn run_to(out: &Path, cache: &Path, scheduling: &str, budget: &str) -> Vec<String> {
+    let mut args = run_args(out, cache, scheduling);
+    let at = args.iter().position(|a| a == "--budget").unwrap() + 1;
+    args[at] = budget.into();
+    args
+}
+
+/// A map built to 3,000 evaluations, then extended with `resume --budget` to 100,000, equals the
+/// map built to 100,000 from the start; a smaller budget is refused. Early, where most
+/// generations change many niches: a pipelined extension bred from the wrong archive (its
+/// final checkpoint's) would differ.
+fn extend_then_compare(scheduling: &str) {
+    let dir = scratch(&format!("extend-{scheduling}"));
+    let reference = reference(&dir, scheduling);
+    let out = dir.join("run");
+    let half = master(&run_to(&out, &dir.join("cache"), scheduling, "3000"));
+    assert!(
+        half.status.success(),
+        "{}",
+        String::from_utf8_lossy(&half.stderr)
+    );
+    assert!(out.join("summary.json").exists());
+    let log_before = std::fs::read(out.join("log.dat")).unwrap();
+    let smaller = resume_with(&out, &["--budget", "2000"]);
+    assert!(!smaller.status.success());
+    let stderr = String::from_utf8_lossy(&smaller.stderr);
+    assert!(stderr.contains("can grow, not shrink"), "{stderr}");
+    assert_eq!(std::fs::read(out.join("log.dat")).unwrap(), log_before);
+    assert!(!out.join("changes.tsv").exists());
+
+    let extended = resume_with(&out, &["--budget", "100000"]);
+    assert!(
+        extended.status.success(),
+        "{}",
+        String::from_utf8_lossy(&extended.stderr)
+    );
+    assert!(String::from_utf8_lossy(&extended.stdout).contains("100000 evaluations"));
+    same_result(&reference, &out);
+    let config = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(config.contains("budget = 100000"), "{config}");
+    let changes = std::fs::read_to_string(out.join("changes.tsv")).unwrap();
+    let lines: Vec<&str> = changes.lines().collect();
+    assert_eq!(lines.len(), 2, "{changes}");
+    let fields: Vec<&str> = lines[1].split('\t').collect();
+    assert_eq!(fields[1..4], ["budget", "3000", "100000"], "{changes}");
+    // It continued from a checkpoint at or just before the end of the first budget.
+    let at: u64 = fields[4].parse().unwrap();
+    assert!((2_900..=3_000).contains(&at), "{changes}");
+}
+
+#[test]
+fn a_generational_map_extended_with_resume_budget_equals_one_built_to_it() {
+    extend_then_compare("generational");
+}
+
+#[test]
+fn a_pipelined_map_extended_with_resume_budget_equals_one_built_to_it() {
+    extend_then_compare("pipelined");
 }

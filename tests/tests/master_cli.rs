@@ -87,8 +87,63 @@ fn an_analytic_run_leaves_a_complete_run_directory() {
     let quiet = run("quiet", "200", &["--no-http"]);
     assert!(quiet.status.success(), "{}", text(&quiet.stderr));
     assert!(!text(&quiet.stdout).contains("live map page"));
-    // The quick preset dumps every 5000 evaluations: only the final dump exists here.
+    // The quick preset dumps every 2,000 evaluations: only the final dump exists here.
     assert!(dir.join("run/archive_2000.dat").exists());
+
+    // More niches and a larger budget than the preset's: its dump period of 2,000 is fitted
+    // to the run (at most 10 dumps before the final one, none before 2 evaluations a niche).
+    // A Rastrigin run of the quick preset into dir/`name` with `flags`.
+    let run_with = |name: &str, flags: &[&str]| {
+        let (out, cache) = (dir.join(name), dir.join("cache"));
+        let mut args = vec!["run", "--task", "rastrigin", "--no-http"];
+        args.extend_from_slice(flags);
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(["--cvt-cache", cache.to_str().unwrap()]);
+        master(&args)
+    };
+    let big = run_with(
+        "big",
+        &[
+            "--niches",
+            "3000",
+            "--budget",
+            "30000",
+            "--batch-size",
+            "500",
+        ],
+    );
+    assert!(big.status.success(), "{}", text(&big.stderr));
+    let config = std::fs::read_to_string(dir.join("big/config.toml")).unwrap();
+    assert!(config.contains("dump_period = 10000"), "{config}");
+    let mut dumps: Vec<String> = std::fs::read_dir(dir.join("big"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("archive_"))
+        .collect();
+    dumps.sort();
+    assert_eq!(
+        dumps,
+        [
+            "archive_10000.dat",
+            "archive_20000.dat",
+            "archive_30000.dat"
+        ]
+    );
+    // Given, it is kept as given.
+    let given = run_with(
+        "given",
+        &[
+            "--niches",
+            "3000",
+            "--budget",
+            "3000",
+            "--dump-period",
+            "1000",
+        ],
+    );
+    assert!(given.status.success(), "{}", text(&given.stderr));
+    let config = std::fs::read_to_string(dir.join("given/config.toml")).unwrap();
+    assert!(config.contains("dump_period = 1000"), "{config}");
 
     // The same directory is not overwritten.
     let again = run("run", "2000", &[]);
@@ -141,6 +196,11 @@ fn the_paper_presets_are_named_as_documented() {
         usage.contains("archive_N.dat dumps") && usage.contains("centroids_K_DIM.dat"),
         "{usage}"
     );
+    // `resume` takes its settings from the run's config.toml: no preset is a default there.
+    let resume = text(&master(&["resume", "--help"]).stdout);
+    assert!(resume.contains("its config.toml decides"), "{resume}");
+    assert!(!resume.contains("[default: quick]"), "{resume}");
+    assert!(resume.contains("the run is extended to it"), "{resume}");
     let bad = master(&["run", "--preset", "paper-30k"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(

@@ -1,10 +1,12 @@
 //! The Slurm batch script on a real one-node Slurm cluster (`deploy/slurm/local-cluster.sh`
 //! starts one; `.ci/run` does so before running this test): a master and two workers as three
-//! tasks of one job, interrupted by the signal Slurm sends before the wall time, requeued by the
-//! script, resumed, and finished with the archive an uninterrupted local run produces.
+//! tasks of one job, interrupted by the signal Slurm sends before the wall time (or killed
+//! outright before its first checkpoint), requeued by the script, resumed, and finished with the
+//! archive an uninterrupted local run produces.
 //!
 //! Ignored by plain `cargo test` (it needs the cluster and root); run it with
-//! `cargo test --workspace --release --test slurm -- --ignored`.
+//! `cargo test --workspace --release --test slurm -- --ignored --test-threads 1` (one job at a
+//! time: the cluster's four slots hold one three-task job).
 
 use gaitmap_e2e::{binary, free_port, scratch};
 use std::path::{Path, PathBuf};
@@ -55,15 +57,10 @@ fn log_lines(run: &Path) -> usize {
     std::fs::read_to_string(run.join("log.dat")).map_or(0, |t| t.lines().count())
 }
 
-#[test]
-#[ignore = "needs a running Slurm cluster: deploy/slurm/local-cluster.sh"]
-fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
-    let dir = scratch("slurm");
-    let cache = dir.join("cache");
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../deploy/slurm/gaitmap.sbatch");
-    let bin = binary("gaitmap-master").parent().unwrap().to_path_buf();
-
+/// The uninterrupted local run every Slurm run must end equal to.
+fn reference(dir: &Path) -> PathBuf {
     let reference = dir.join("reference");
+    let cache = dir.join("cache");
     let mut args = vec![
         "run",
         "--out",
@@ -73,8 +70,14 @@ fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
     ];
     args.extend(RUN_FLAGS);
     command(binary("gaitmap-master").to_str().unwrap(), &args);
+    reference
+}
 
-    let run = dir.join("run");
+/// Submits the batch script for `run` with a checkpoint every `checkpoint_seconds`; the job id.
+fn submit(dir: &Path, run: &Path, checkpoint_seconds: &str) -> String {
+    let cache = dir.join("cache");
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../deploy/slurm/gaitmap.sbatch");
+    let bin = binary("gaitmap-master").parent().unwrap().to_path_buf();
     let mut sbatch = vec![
         "--parsable",
         "--chdir",
@@ -90,7 +93,7 @@ fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
         .args(&sbatch)
         .env("GAITMAP_BIN", &bin)
         .env("GAITMAP_PORT", &port)
-        .env("GAITMAP_CHECKPOINT_SECONDS", "0")
+        .env("GAITMAP_CHECKPOINT_SECONDS", checkpoint_seconds)
         .output()
         .expect("sbatch runs");
     assert!(
@@ -98,26 +101,50 @@ fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let job = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
 
+/// Waits for `job` to be requeued and to finish, and returns its batch log.
+fn requeued_and_finished(dir: &Path, run: &Path, job: &str) -> String {
+    wait_for("the requeue", Duration::from_secs(60), || {
+        job_state(job) == "PENDING"
+    });
+    assert!(log_lines(run) < 3000, "the run ended before it was stopped");
+    // Slurm holds a requeued job back until its old credential expires (cred_expire, 10 s in
+    // deploy/slurm/local-cluster.sh), then starts it again.
+    wait_for("the job to finish", Duration::from_secs(300), || {
+        run.join("summary.json").exists() && job_state(job).is_empty()
+    });
+    let batch_log = std::fs::read_to_string(dir.join(format!("gaitmap-{job}.out"))).unwrap();
+    assert!(batch_log.contains("(restart 1): resuming"), "{batch_log}");
+    assert!(batch_log.contains("finished"), "{batch_log}");
+    batch_log
+}
+
+fn same_map(run: &Path, reference: &Path) {
+    for file in ["archive_300000.dat", "log.dat"] {
+        assert_eq!(
+            std::fs::read(run.join(file)).unwrap(),
+            std::fs::read(reference.join(file)).unwrap(),
+            "{file} differs from the uninterrupted run"
+        );
+    }
+}
+
+#[test]
+#[ignore = "needs a running Slurm cluster: deploy/slurm/local-cluster.sh"]
+fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
+    let dir = scratch("slurm");
+    let reference = reference(&dir);
+    let run = dir.join("run");
+    let job = submit(&dir, &run, "0");
     // Mid-run, the signal Slurm sends before the wall time (--signal=TERM@300).
     wait_for("the run to get going", Duration::from_secs(180), || {
         log_lines(&run) >= 300
     });
     command("scancel", &["--signal=TERM", &job]);
-    wait_for("the requeue", Duration::from_secs(60), || {
-        job_state(&job) == "PENDING"
-    });
-    assert!(log_lines(&run) < 3000, "the run ended before the signal");
-    // Slurm holds a requeued job back until its old credential expires (cred_expire, 10 s in
-    // deploy/slurm/local-cluster.sh), then starts it again.
-    wait_for("the job to finish", Duration::from_secs(300), || {
-        run.join("summary.json").exists() && job_state(&job).is_empty()
-    });
-    let batch_log = std::fs::read_to_string(dir.join(format!("gaitmap-{job}.out"))).unwrap();
+    let batch_log = requeued_and_finished(&dir, &run, &job);
     assert!(batch_log.contains("requeueing to resume"), "{batch_log}");
-    assert!(batch_log.contains("(restart 1): resuming"), "{batch_log}");
-    assert!(batch_log.contains("finished"), "{batch_log}");
     let logs = dir.join("run.logs");
     for task in 0..3 {
         assert!(
@@ -130,11 +157,32 @@ fn the_slurm_script_survives_a_wall_time_signal_by_requeue_and_resume() {
         master_log.contains("interrupted: the map so far is"),
         "{master_log}"
     );
-    for file in ["archive_300000.dat", "log.dat"] {
-        assert_eq!(
-            std::fs::read(run.join(file)).unwrap(),
-            std::fs::read(reference.join(file)).unwrap(),
-            "{file} differs from the uninterrupted run"
-        );
-    }
+    same_map(&run, &reference);
+}
+
+#[test]
+#[ignore = "needs a running Slurm cluster: deploy/slurm/local-cluster.sh"]
+fn a_job_killed_before_its_first_checkpoint_is_requeued_and_starts_again() {
+    let dir = scratch("slurm-no-checkpoint");
+    let reference = reference(&dir);
+    let run = dir.join("run");
+    // No checkpoint before the end; the job step killed outright mid-run, as a lost node is.
+    let job = submit(&dir, &run, "100000");
+    wait_for("the run to get going", Duration::from_secs(180), || {
+        log_lines(&run) >= 300
+    });
+    command("scancel", &["--signal=KILL", &format!("{job}.0")]);
+    let batch_log = requeued_and_finished(&dir, &run, &job);
+    assert!(
+        batch_log.contains("stopped before its first checkpoint")
+            && batch_log.contains("requeueing to start it again"),
+        "{batch_log}"
+    );
+    let master_log =
+        std::fs::read_to_string(dir.join("run.logs").join(format!("{job}-task0.log"))).unwrap();
+    assert!(
+        master_log.contains("has no checkpoint to continue from: the run starts again"),
+        "{master_log}"
+    );
+    same_map(&run, &reference);
 }

@@ -32,9 +32,11 @@ pub enum Command {
         after_help = "Examples:\n  gaitmap-master run                          # the quick preset, into runs/quick-seed1\n  gaitmap-master run --preset paper-20k --seed 3 --out runs/20k-3\n  gaitmap-master run --config my.toml --budget 100000\n  gaitmap-master run --task rastrigin         # instant task, to try the machinery\n  gaitmap-master run --listen 127.0.0.1:50051 # wait for gaitmap-worker processes\n\nThe run directory holds config.toml (the settings as used), centroids_K_DIM.dat, log.dat\n(one line per generation: n_evals archive_size max mean median p5 p95), archive_N.dat dumps\n(one line per elite: performance, centroid, descriptor, genome), checkpoint-*.bin and\nsummary.json. SIGTERM or Ctrl-C writes a checkpoint and exits 0; `resume` continues."
     )]
     Run(run::RunArgs),
-    /// Continue an interrupted run from its newest good checkpoint.
+    /// Continue an interrupted run from its newest good checkpoint, or extend a finished one.
     #[command(
-        after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n  gaitmap-master resume runs/20k-3 --preset paper-20k --seed 3   # the flags it started with\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one. Settings\nflags (--preset, --budget, ...) may be repeated but not changed: a job script or an experiment\ncan pass the same flags to run and resume."
+        mut_arg("preset", |a| a.help("The preset the run started from (optional: its config.toml decides)")),
+        mut_arg("budget", |a| a.help("Evaluation budget: above the run's, the run is extended to it")),
+        after_help = "Examples:\n  gaitmap-master resume runs/quick-seed1\n  gaitmap-master resume runs/20k-3 --listen 0.0.0.0:50051\n  gaitmap-master resume runs/20k-3 --preset paper-20k --seed 3   # the flags it started with\n  gaitmap-master resume runs/quick-seed1 --budget 50000          # extend the map to 50,000\n\nThe config, the centroid file and the simulator build must be those the run started with;\nthe resumed run ends with the same archive, byte for byte, as an uninterrupted one. A run\nkilled before its first checkpoint starts again from its config.toml (and ends as it would\nhave). Settings flags (--preset, --seed, ...) may be repeated but not changed, so a job\nscript or an experiment can pass the same flags to run and resume; --budget may grow, which\nextends the run (recorded in changes.tsv) to the map a run started with that budget builds."
     )]
     Resume(run::ResumeArgs),
     /// Ask a running master how its run is going (evaluations, elites, best), as JSON.

@@ -159,38 +159,58 @@ impl SettingsArgs {
     }
 
     /// The config a new run gets: the base (the quick preset when none is named) with every
-    /// flag given put over it.
+    /// flag given put over it, and a preset's dump period fitted to the niches and budget
+    /// unless --dump-period is given (a config file's is kept as written).
     fn new_config(&self) -> Result<RunConfig> {
         let mut config = self
             .base()?
             .unwrap_or_else(|| RunConfig::preset(Preset::Quick));
         self.apply(&mut config);
+        if self.dump_period.is_none() && self.config.is_none() {
+            config.fit_dump_period();
+        }
         config.validate()?;
         Ok(config)
     }
 
-    /// Refuses flags that would change the settings of the run in `dir`, which started with
-    /// `started`: a resumed run must go on as it began, or its checkpoints no longer fit it.
-    fn check_unchanged(&self, started: &RunConfig, dir: &Path) -> Result<()> {
+    /// Checks the flags against the run in `dir`, which started with `started`: a resumed run
+    /// goes on as it began, or its checkpoints no longer fit it. Two settings are exempt: the
+    /// dump period unless it is given (it never changes the map), and a budget above the
+    /// run's, which extends it (returned, for `run::reopen` to record).
+    fn resumed_budget(&self, started: &RunConfig, dir: &Path) -> Result<Option<u64>> {
         let mut asked = self.base()?.unwrap_or_else(|| started.clone());
         self.apply(&mut asked);
-        if asked == *started {
-            return Ok(());
+        if self.dump_period.is_none() {
+            asked.engine.dump_period = started.engine.dump_period;
         }
-        // Both are the same struct written the same way, so their lines pair up.
-        let (was, asked) = (started.to_toml(), asked.to_toml());
-        let changed: Vec<&str> = asked
-            .lines()
-            .zip(was.lines())
-            .filter(|(a, w)| a != w)
-            .map(|(a, _)| a)
-            .collect();
-        anyhow::bail!(
-            "the flags would change the run in {} ({}; see its config.toml): a resumed run keeps \
-             the settings it started with, so resume it without them or start a new run",
-            dir.display(),
-            changed.join(", ")
-        )
+        let budget = asked.engine.budget;
+        if budget < started.engine.budget {
+            anyhow::bail!(
+                "--budget {budget} is below the budget of the run in {} ({}): a run's budget \
+                 can grow, not shrink; its archive_*.dat dumps hold the map at earlier points",
+                dir.display(),
+                started.engine.budget
+            );
+        }
+        asked.engine.budget = started.engine.budget;
+        if asked != *started {
+            // Both are the same struct written the same way, so their lines pair up.
+            let (was, asked) = (started.to_toml(), asked.to_toml());
+            let changed: Vec<&str> = asked
+                .lines()
+                .zip(was.lines())
+                .filter(|(a, w)| a != w)
+                .map(|(a, _)| a)
+                .collect();
+            anyhow::bail!(
+                "the flags would change the run in {} ({}; see its config.toml): a resumed run \
+                 keeps the settings it started with (only --budget may grow), so resume it \
+                 without them or start a new run",
+                dir.display(),
+                changed.join(", ")
+            );
+        }
+        Ok((budget > started.engine.budget).then_some(budget))
     }
 
     /// Puts every flag given over the preset's or the config file's setting.
@@ -257,9 +277,9 @@ pub(super) fn run(args: &RunArgs, stop: &AtomicBool) -> Result<()> {
 
 pub(super) fn resume(args: &ResumeArgs, stop: &AtomicBool) -> Result<()> {
     let started = RunConfig::load(&args.dir.join("config.toml"))?;
-    args.settings.check_unchanged(&started, &args.dir)?;
+    let budget = args.settings.resumed_budget(&started, &args.dir)?;
     let services = args.workers.services()?;
-    let prepared = crate::run::reopen(&args.dir, args.workers.loop_settings()?)?;
+    let prepared = crate::run::reopen(&args.dir, budget, args.workers.loop_settings()?)?;
     let config = prepared.config.clone();
     report(launch(prepared, &services, stop)?, &args.dir, &config);
     Ok(())

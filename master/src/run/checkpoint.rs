@@ -158,9 +158,15 @@ pub fn save(
     )
 }
 
+/// The name of the checkpoint taken after `generation` generations: eight digits, so that the
+/// names sort as the generations do.
+pub fn file_name(generation: u64) -> String {
+    format!("checkpoint-{generation:08}.bin")
+}
+
 /// Writes a checkpoint atomically and keeps only the two newest.
 pub fn write(dir: &Path, checkpoint: &Checkpoint) -> Result<PathBuf> {
-    let path = dir.join(format!("checkpoint-{:08}.bin", checkpoint.generation));
+    let path = dir.join(file_name(checkpoint.generation));
     write_atomic(&path, &checkpoint.to_bytes())
         .with_context(|| format!("cannot write the checkpoint {}", path.display()))?;
     for (_, old) in checkpoints(dir)?.into_iter().skip(2) {
@@ -170,31 +176,36 @@ pub fn write(dir: &Path, checkpoint: &Checkpoint) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// The newest readable checkpoint; a corrupt newer one is reported and skipped.
-pub fn load_latest(dir: &Path) -> Result<(Checkpoint, PathBuf)> {
-    let all = checkpoints(dir)?;
-    if all.is_empty() {
-        bail!(
-            "{} has no checkpoint: the run stopped before its first one; start it again with `run`",
-            dir.display()
-        );
-    }
+/// The newest readable checkpoint that `fits` accepts, or None when the directory has none or
+/// `fits` refuses them all (the run then starts again from the beginning, which ends where
+/// they would). A corrupt one is reported and passed over; when every checkpoint is corrupt,
+/// the refusal names each.
+pub fn load_latest(
+    dir: &Path,
+    fits: impl Fn(&Checkpoint) -> Result<(), String>,
+) -> Result<Option<(Checkpoint, PathBuf)>> {
     let mut problems = Vec::new();
-    for (_, path) in all {
+    for (_, path) in checkpoints(dir)? {
         let bytes =
             std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
         match Checkpoint::from_bytes(&bytes) {
-            Ok(c) => {
-                for p in &problems {
-                    tracing::warn!("{p}; using {} instead", path.display());
+            Ok(c) => match fits(&c) {
+                Ok(()) => {
+                    for p in &problems {
+                        tracing::warn!("{p}; using {} instead", path.display());
+                    }
+                    return Ok(Some((c, path)));
                 }
-                return Ok((c, path));
-            }
+                Err(why) => tracing::info!("{} is passed over: {why}", path.display()),
+            },
             Err(why) => problems.push(format!(
                 "the checkpoint {} is refused: {why}",
                 path.display()
             )),
         }
+    }
+    if problems.is_empty() {
+        return Ok(None);
     }
     bail!("{}", problems.join("; "))
 }
@@ -235,18 +246,40 @@ mod tests {
                 .collect::<Vec<_>>(),
             vec![4, 3]
         );
-        let (latest, _) = load_latest(&dir).unwrap();
+        let all = |_: &Checkpoint| Ok(());
+        let (latest, _) = load_latest(&dir, all).unwrap().unwrap();
         assert_eq!(latest, sample(4));
         // Corrupt the newest: the previous one is used.
         let newest = dir.join("checkpoint-00000004.bin");
         let mut bytes = std::fs::read(&newest).unwrap();
         bytes[30] ^= 0xff;
         std::fs::write(&newest, &bytes).unwrap();
-        assert_eq!(load_latest(&dir).unwrap().0, sample(3));
+        assert_eq!(load_latest(&dir, all).unwrap().unwrap().0, sample(3));
+
         // Both corrupt: a clear refusal naming them.
         std::fs::write(dir.join("checkpoint-00000003.bin"), b"GMCHKPT\0garbage").unwrap();
-        let err = load_latest(&dir).unwrap_err().to_string();
+        let err = load_latest(&dir, all).unwrap_err().to_string();
         assert!(err.contains("checksum does not match"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_checkpoint_that_does_not_fit_is_passed_over_and_none_means_start_again() {
+        let dir = std::env::temp_dir().join(format!("gaitmap-ckpt-fit-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let all = |_: &Checkpoint| Ok(());
+        assert_eq!(load_latest(&dir, all).unwrap(), None, "no checkpoint yet");
+        write(&dir, &sample(5)).unwrap();
+        write(&dir, &sample(6)).unwrap();
+        let odd = |c: &Checkpoint| {
+            (c.generation % 2 == 1)
+                .then_some(())
+                .ok_or("even".to_string())
+        };
+        assert_eq!(load_latest(&dir, odd).unwrap().unwrap().0, sample(5));
+        let none = |_: &Checkpoint| Err("never".to_string());
+        assert_eq!(load_latest(&dir, none).unwrap(), None);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

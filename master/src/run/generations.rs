@@ -11,6 +11,7 @@ use crate::coordinator::{local_worker, Coordinator};
 use anyhow::Result;
 use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
 use gaitmap_rundir::config::RunConfig;
+use gaitmap_rundir::progress::ProgressRecord;
 use gaitmap_rundir::summary::Summary;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -138,6 +139,8 @@ impl Prepared {
             GenerationProgress::new(config.engine.total_evaluations(), self.evaluations_at_start);
         let mut loop_state = Loop {
             config,
+            session_started: unix_seconds(),
+            local_workers: settings.local,
             run_dir: &mut self.run_dir,
             map,
             coordinator,
@@ -197,6 +200,9 @@ impl Prepared {
 /// What the loop reads and writes while generations go round.
 struct Loop<'a> {
     config: &'a RunConfig,
+    /// When this session started, in Unix seconds (its progress records carry it).
+    session_started: f64,
+    local_workers: usize,
     run_dir: &'a mut RunDir,
     map: &'a LiveMap,
     coordinator: &'a Coordinator,
@@ -244,6 +250,17 @@ impl Loop<'_> {
         let view = self.map.read();
         let report = view.report(inserted);
         self.run_dir.log(&report.log_line())?;
+        self.run_dir.progress(&ProgressRecord {
+            session_started: self.session_started,
+            generation: report.generation,
+            evaluations: report.evaluations,
+            elites: report.stats.size,
+            random_phase: view.in_random_phase(),
+            unix_seconds: unix_seconds(),
+            process_cpu_seconds: process_cpu_seconds(),
+            local_workers: self.local_workers,
+            workers: self.coordinator.worker_count(),
+        })?;
         if report.dump_due {
             self.run_dir.dump(view.archive(), report.evaluations)?;
         }
@@ -293,6 +310,25 @@ impl Loop<'_> {
     }
 }
 
+fn unix_seconds() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// User and system CPU seconds this process has used (0 where the system does not say).
+fn process_cpu_seconds() -> f64 {
+    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
+    // SAFETY: getrusage fills the struct it is given; RUSAGE_SELF is always valid.
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, usage.as_mut_ptr()) } != 0 {
+        return 0.0;
+    }
+    // SAFETY: getrusage returned 0, so it filled the struct.
+    let usage = unsafe { usage.assume_init() };
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    seconds(usage.ru_utime) + seconds(usage.ru_stime)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -328,6 +364,23 @@ mod tests {
         assert_eq!(second.in_flight[0].len(), 20 * config.task.genome_len());
         let log = std::fs::read_to_string(dir.join("run/log.dat")).unwrap();
         assert_eq!(log.lines().count(), 3);
+        // One progress record per logged generation, in order, with the clocks running on.
+        let progress = gaitmap_rundir::progress::load(&dir.join("run")).unwrap();
+        let generations: Vec<(u64, u64)> = progress
+            .iter()
+            .map(|r| (r.generation, r.evaluations))
+            .collect();
+        assert_eq!(generations, [(1, 20), (2, 40), (3, 60)]);
+        for pair in progress.windows(2) {
+            assert!(pair[1].process_cpu_seconds >= pair[0].process_cpu_seconds);
+            assert!(pair[1].unix_seconds >= pair[0].unix_seconds);
+            assert_eq!(pair[1].session_started, pair[0].session_started);
+        }
+        assert!(progress
+            .iter()
+            .all(|r| r.local_workers == 1 && r.workers == 1));
+        // 1 % of 50 niches: random genomes until a niche holds an elite.
+        assert!(progress.iter().any(|r| !r.random_phase));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -64,45 +64,96 @@ pub fn start(
     Prepared::new(config.clone(), start, settings, started)
 }
 
-/// Prepares the run in `dir` to continue from its newest good checkpoint.
-pub fn reopen(dir: &Path, settings: LoopSettings) -> Result<Prepared> {
+/// Prepares the run in `dir` to continue from its newest good checkpoint that fits it, or from
+/// the beginning when it has none (a run killed before its first one, as a job requeued in its
+/// first minutes is). A `budget` above the run's extends it: the change is recorded in
+/// changes.tsv, and the run ends where one started with that budget would.
+pub fn reopen(dir: &Path, budget: Option<u64>, settings: LoopSettings) -> Result<Prepared> {
     let started = Instant::now();
-    let config = RunConfig::load(&dir.join("config.toml"))?;
-    let (checkpoint, path) = checkpoint::load_latest(dir)?;
-    let (run_dir, centroids) = RunDir::open(dir, &config, checkpoint.log_lines)?;
-    if checkpoint.config_hash != run_dir.config_hash {
-        bail!("{} was written for another config than {}/config.toml: restore that file or start a new run", path.display(), dir.display());
+    let mut config = RunConfig::load(&dir.join("config.toml"))?;
+    let mut target = config.clone();
+    if let Some(budget) = budget {
+        target.engine.budget = budget;
     }
-    if checkpoint.centroids_hash != run_dir.centroids_hash {
-        bail!("{} was written for other centroids than the run directory's centroid file: restore that file or start a new run", path.display());
-    }
+    let (centroids, centroids_hash) = RunDir::centroids(dir, &config)?;
+    let centroids = Arc::new(centroids);
+    let config_hashes = RunDir::config_hashes(dir)?;
     let fingerprint = fingerprint()?;
-    if checkpoint.fingerprint != fingerprint {
-        bail!(
-            "{} was written by a build with simulator fingerprint {}, this one is {fingerprint}: \
-             resume with the build that started the run",
-            path.display(),
-            checkpoint.fingerprint
-        );
+    let found = checkpoint::load_latest(dir, |c| continues_exactly(c, &target))?;
+    let (mut engine, in_flight, log_lines) = match found {
+        Some((checkpoint, path)) => {
+            if !config_hashes.contains(&checkpoint.config_hash) {
+                bail!("{} was written for another config than {}/config.toml: restore that file or start a new run", path.display(), dir.display());
+            }
+            if checkpoint.centroids_hash != centroids_hash {
+                bail!("{} was written for other centroids than the run directory's centroid file: restore that file or start a new run", path.display());
+            }
+            if checkpoint.fingerprint != fingerprint {
+                bail!(
+                    "{} was written by a build with simulator fingerprint {}, this one is \
+                     {fingerprint}: resume with the build that started the run",
+                    path.display(),
+                    checkpoint.fingerprint
+                );
+            }
+            let engine = MapElites::from_bytes(config.engine.clone(), &checkpoint.engine)
+                .with_context(|| format!("cannot restore the engine from {}", path.display()))?;
+            if engine.archive().niches() != centroids.len() {
+                bail!(
+                    "{} holds an archive of {} niches but the centroid file has {}",
+                    path.display(),
+                    engine.archive().niches(),
+                    centroids.len()
+                );
+            }
+            tracing::info!(checkpoint = %path.display(), generation = checkpoint.generation, evaluations = engine.evaluations(), "resuming");
+            (engine, checkpoint.in_flight, checkpoint.log_lines)
+        }
+        None => {
+            tracing::warn!(
+                "{} has no checkpoint to continue from: the run starts again from the \
+                 beginning with its config.toml (it ends as it would have)",
+                dir.display()
+            );
+            let engine = MapElites::new(config.engine.clone(), centroids, config.task.genome_len());
+            (engine, Vec::new(), 0)
+        }
+    };
+    if let Some(budget) = budget {
+        config = RunDir::extend_budget(dir, &config, budget, engine.evaluations())?;
+        tracing::info!(budget, "budget extended (recorded in changes.tsv)");
     }
-    let engine = MapElites::from_bytes(config.engine.clone(), &checkpoint.engine)
-        .with_context(|| format!("cannot restore the engine from {}", path.display()))?;
-    if engine.archive().niches() != centroids.len() {
-        bail!(
-            "{} holds an archive of {} niches but the centroid file has {}",
-            path.display(),
-            engine.archive().niches(),
-            centroids.len()
-        );
-    }
-    tracing::info!(checkpoint = %path.display(), generation = checkpoint.generation, evaluations = engine.evaluations(), "resuming");
+    engine.config = config.engine.clone();
     let start = Start {
-        run_dir,
+        run_dir: RunDir::open(dir, centroids_hash, log_lines)?,
         engine,
-        in_flight: checkpoint.in_flight,
+        in_flight,
         fingerprint,
     };
     Prepared::new(config, start, settings, started)
+}
+
+/// Whether continuing from `c` breeds exactly what a run of `config` from its start breeds. A
+/// checkpoint after g generations holds those in flight then (a run ending earlier holds
+/// fewer); of the ones `config` would have, only the newest was bred from the archive as it is
+/// at g (breeding it now is the same), the older ones earlier. So a pipelined run that ended at
+/// a smaller budget continues from its checkpoint before the end, not from the end.
+fn continues_exactly(c: &checkpoint::Checkpoint, config: &RunConfig) -> Result<(), String> {
+    let depth = config.scheduling.depth() as u64;
+    let wanted = depth.min(
+        config
+            .engine
+            .total_generations()
+            .saturating_sub(c.generation),
+    );
+    let held = c.in_flight.len() as u64;
+    if held == wanted || held + 1 == depth && wanted == depth {
+        return Ok(());
+    }
+    Err(format!(
+        "it holds {held} generations in flight where this run continues with {wanted} \
+         (it was written at the end of a smaller budget)"
+    ))
 }
 
 /// The fingerprint every worker of this build reports.
