@@ -1,7 +1,9 @@
 //! `--replay FILE`: one self-contained HTML page that replays a simulated walk in 3-D. The page
-//! draws every link as the collision shapes the simulation uses, posed from the simulation's
-//! own per-step transforms (nothing is recomputed in the browser), with the ground, the body's
-//! path, feet in contact highlighted and failed legs greyed; it needs no network.
+//! draws every link as its shape (the hull of the paper robot's mesh, which map building
+//! collides) or, toggled, as the collision shapes that carry the forces, posed from the
+//! simulation's own per-step transforms (nothing is recomputed in the browser), with the
+//! ground, the body's path, feet in contact highlighted and failed legs greyed; it needs no
+//! network.
 
 use anyhow::{Context, Result};
 use gaitmap_common::hexapod::damage::FailedLegs;
@@ -81,6 +83,22 @@ impl Recorder {
                 serde_json::json!({"link": s.link, "kind": s.kind, "size": s.size, "pose": s.pose})
             })
             .collect();
+        // Each link's hull as `{"vertices":[x,y,z,...],"triangles":[[a,b,c],...]}`.
+        let mut hulls = String::new();
+        for (i, (vertices, triangles)) in sim.link_hulls().iter().enumerate() {
+            hulls.push_str(if i > 0 {
+                ",{\"vertices\":["
+            } else {
+                "{\"vertices\":["
+            });
+            for (j, v) in vertices.iter().flatten().enumerate() {
+                if j > 0 {
+                    hulls.push(',');
+                }
+                short(&mut hulls, *v);
+            }
+            let _ = write!(hulls, "],\"triangles\":{}}}", serde_json::json!(triangles));
+        }
         let duration = sim.settings.duration;
         let summary = serde_json::json!({
             "title": title,
@@ -91,10 +109,11 @@ impl Recorder {
             "termination": evaluation.termination.to_string(),
         });
         let data = format!(
-            "{{\"dt\":{},\"summary\":{summary},\"links\":{},\"shapes\":{},\"feet\":[{}],\"frames\":[{}]}}",
+            "{{\"dt\":{},\"summary\":{summary},\"links\":{},\"shapes\":{},\"hulls\":[{}],\"feet\":[{}],\"frames\":[{}]}}",
             sim.settings.dt,
             serde_json::Value::from(links),
             serde_json::Value::from(shapes),
+            hulls,
             self.feet,
             self.frames
         );

@@ -2,10 +2,13 @@
 //! `gaitmap-master`, read from the file and from a master serving it over gRPC; and a manual
 //! session driven through a real pipe, quit and resumed.
 
+use gaitmap_common::qd::archive::TextMap;
+use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_e2e::{binary, free_port, scratch, succeeded, wait_for_port, Process};
 use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
+use std::sync::Arc;
 use std::time::Duration;
 
 fn adapt(args: &[&str], stdin: &str) -> Output {
@@ -48,6 +51,49 @@ fn write_small_map(path: &Path) {
         text.push('\n');
     }
     std::fs::write(path, text).unwrap();
+}
+
+/// `eval --map --niche N` (and `--best`) walks the elite the map holds there: undamaged, with
+/// the map's walk length, it measures the performance the map records for that niche.
+fn replaying_a_niche_walks_as_the_map_says(map: &Path, centroids: &Path, dir: &Path) {
+    let archive = TextMap::load(map, 6)
+        .unwrap()
+        .into_archive(Arc::new(Centroids::load(centroids).unwrap()));
+    let map_arg = map.to_str().unwrap();
+    let eval = |flags: &[&str]| {
+        let mut args = vec!["eval", "--map", map_arg, "--duration", "1"];
+        args.extend_from_slice(flags);
+        adapt(&args, "")
+    };
+    // The filled niche with the highest number: numbered by line, another elite would walk.
+    let niche = *archive.filled().iter().max().unwrap();
+    let replay = dir.join("niche.html");
+    let walked = json(&eval(&[
+        "--niche",
+        &niche.to_string(),
+        "--replay",
+        replay.to_str().unwrap(),
+    ]));
+    assert_eq!(
+        walked["performance_m"].as_f64().unwrap(),
+        archive.performance(niche as usize).unwrap(),
+        "{walked}"
+    );
+    assert_eq!(walked["gait"], format!("niche {niche} of {map_arg}"));
+    assert!(std::fs::metadata(&replay).unwrap().len() > 10_000);
+    let best = json(&eval(&["--best"]));
+    assert_eq!(best["performance_m"].as_f64().unwrap(), archive.stats().max);
+    // An empty niche is named, with what the map does hold.
+    let empty = (0..300u32).find(|n| !archive.filled().contains(n)).unwrap();
+    let refused = eval(&["--niche", &empty.to_string()]);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr.contains(&format!("niche {empty} holds no elite")),
+        "{stderr}"
+    );
+    let bare = eval(&[]);
+    assert!(String::from_utf8_lossy(&bare.stderr).contains("--map needs --niche N"));
 }
 
 fn log_records(path: &Path) -> Vec<serde_json::Value> {
@@ -185,6 +231,7 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
         .unwrap();
     succeeded(&built);
     let map = out.join("archive_8000.dat");
+    replaying_a_niche_walks_as_the_map_says(&map, &out.join("centroids_300_6.dat"), &dir);
     // Legs 1 and 4 (S2): the tripod walks nowhere, as in the paper, and a map's gait does.
     let session = ["run", "--failed-legs", "1,4", "--duration", "1", "--json"];
     let centroids = out.join("centroids_300_6.dat");
@@ -209,6 +256,19 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
     let data: serde_json::Value = serde_json::from_str(data).expect("the walk is JSON");
     assert_eq!(data["frames"].as_array().unwrap().len(), 240);
     assert_eq!(data["links"].as_array().unwrap().len(), 19);
+    // Each link's shape, drawn by default: its hull as triangles over its vertices.
+    let hulls = data["hulls"].as_array().unwrap();
+    assert_eq!(hulls.len(), 19);
+    for hull in hulls {
+        let coordinates = hull["vertices"].as_array().unwrap().len();
+        assert_eq!(coordinates % 3, 0, "{hull}");
+        let triangles = hull["triangles"].as_array().unwrap();
+        assert!(triangles.len() >= 4, "a solid has at least 4 faces: {hull}");
+        assert!(triangles
+            .iter()
+            .flat_map(|t| t.as_array().unwrap())
+            .all(|i| (i.as_u64().unwrap() as usize) < coordinates / 3));
+    }
     assert_eq!(data["summary"]["failed_legs"], serde_json::json!([1, 4]));
     let title = format!("niche {},", local["best"]["niche"]);
     assert!(

@@ -282,3 +282,109 @@ fn a_replay_of_the_tripod_has_every_link_and_step_and_moves() {
         "the robot did not move: {differing} bytes differ"
     );
 }
+
+/// Serves `map` (with `centroids`) with the page on a free port; the server and its HTTP port.
+fn served(dir: &Path, name: &str, map: &Path, centroids: &Path) -> (Process, u16) {
+    let (grpc, http) = (free_port(), free_port());
+    let server = Process::start(
+        &binary("gaitmap-master"),
+        &[
+            "serve",
+            map.to_str().unwrap(),
+            "--centroids",
+            centroids.to_str().unwrap(),
+            "--listen",
+            &format!("127.0.0.1:{grpc}"),
+            "--http",
+            &format!("127.0.0.1:{http}"),
+        ],
+        &dir.join(format!("{name}.log")),
+    );
+    wait_for_port(http, Duration::from_secs(30));
+    (server, http)
+}
+
+#[test]
+#[ignore = "needs Debian's chromium: .ci/run installs it and runs this with --ignored"]
+fn a_served_map_shows_its_units_its_curves_and_no_run_rows() {
+    let dir = scratch("browser-served");
+    let run = dir.join("map");
+    let built = Command::new(binary("gaitmap-master"))
+        .args([
+            "run",
+            "--niches",
+            "100",
+            "--budget",
+            "3000",
+            "--duration",
+            "1",
+            "--no-http",
+        ])
+        .args(["--out", run.to_str().unwrap()])
+        .args(["--cvt-cache", dir.join("cache").to_str().unwrap()])
+        .output()
+        .unwrap();
+    succeeded(&built);
+    let (map, centroids) = (
+        run.join("archive_3000.dat"),
+        run.join("centroids_100_6.dat"),
+    );
+
+    // In its run directory: the walk length from config.toml (1 s), the curves from log.dat.
+    let (_server, http) = served(&dir, "in-run-dir", &map, &centroids);
+    let dom = browse(
+        &dir,
+        &format!("http://127.0.0.1:{http}/"),
+        "--dump-dom",
+        3000,
+    );
+    assert!(dom.contains("data-loaded=\"true\""), "{dom}");
+    assert!(text_of(&dom, "run-best").ends_with(" m/s"), "{dom}");
+    assert!(text_of(&dom, "run-mean").ends_with(" m/s"), "{dom}");
+    assert!(text_of(&dom, "run-qd-score").ends_with(" m"), "{dom}");
+    assert!(
+        text_of(&dom, "run-map-file").ends_with("archive_3000.dat"),
+        "{dom}"
+    );
+    assert_eq!(
+        numbers(text_of(&dom, "run-evaluations"))[0],
+        3000,
+        "from its log.dat"
+    );
+    for run_only in [
+        "run-last-checkpoint",
+        "run-scheduling",
+        "run-eta",
+        "run-rejected-results",
+    ] {
+        assert!(
+            !dom.contains(&format!("id=\"{run_only}\"")),
+            "{run_only} shown:\n{dom}"
+        );
+    }
+    assert!(
+        dom.contains("<section id=\"progress\">"),
+        "the curves are shown:\n{dom}"
+    );
+    let (_, status) = http_get(http, "/status").unwrap();
+    let status: serde_json::Value = serde_json::from_str(&status).unwrap();
+    assert_eq!(status["duration_s"], 1.0, "{status}");
+
+    // Alone: 5 s, the reference format's unit for hexapod genomes, and no empty curves.
+    let alone = dir.join("alone");
+    std::fs::create_dir_all(&alone).unwrap();
+    std::fs::copy(&map, alone.join("archive_8000.dat")).unwrap();
+    let (_alone_server, http) = served(&dir, "alone", &alone.join("archive_8000.dat"), &centroids);
+    let dom = browse(
+        &dir,
+        &format!("http://127.0.0.1:{http}/"),
+        "--dump-dom",
+        3000,
+    );
+    assert!(text_of(&dom, "run-best").ends_with(" m/s"), "{dom}");
+    assert!(
+        dom.contains("id=\"progress\" style=\"display: none;\""),
+        "{dom}"
+    );
+    assert!(!dom.contains("id=\"run-evaluations\""), "{dom}");
+}

@@ -399,6 +399,20 @@ pub enum MapFile {
 }
 
 impl MapFile {
+    /// Whether the file at `path` is a binary archive (by its magic, the rest unread): a text
+    /// map needs its centroid file for its niche numbers, a binary one carries them.
+    pub fn is_binary(path: &Path) -> Result<bool, ArchiveError> {
+        use std::io::Read;
+        let mut head = Vec::with_capacity(BINARY_MAGIC.len());
+        std::fs::File::open(path)
+            .and_then(|f| f.take(BINARY_MAGIC.len() as u64).read_to_end(&mut head))
+            .map_err(|source| ArchiveError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+        Ok(head.as_slice() == BINARY_MAGIC)
+    }
+
     /// Reads `path`, telling the formats apart by the binary archive's magic; a text map is
     /// parsed with descriptors of `dim` values.
     pub fn read(path: &Path, dim: usize) -> Result<MapFile, ArchiveError> {

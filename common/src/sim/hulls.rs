@@ -76,6 +76,13 @@ impl Hulls {
         Hulls { links }
     }
 
+    /// The hull of `part` as a triangle mesh in its link's frame (vertices, and triangles as
+    /// indices into them): what a replay draws as the link's shape.
+    pub fn triangles(&self, part: Part) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+        let (vertices, triangles) = self.links[Self::kind(part)].shape.to_trimesh();
+        (vertices.iter().map(|v| v.to_array()).collect(), triangles)
+    }
+
     /// The kind of a robot part (an index into `links`).
     fn kind(part: Part) -> usize {
         match part {

@@ -236,6 +236,17 @@ impl Simulator {
         (world.link_parts(), world.link_shapes())
     }
 
+    /// Every link's hull (the convex hull of the paper robot's mesh of it, which map building
+    /// collides) as a triangle mesh in its link's frame, in the order of
+    /// [`Simulator::link_shapes`]'s parts: how a replay draws the robot.
+    pub fn link_hulls(&self) -> Vec<(Vec<[f32; 3]>, Vec<[u32; 3]>)> {
+        self.link_shapes()
+            .0
+            .into_iter()
+            .map(|part| self.hulls.triangles(part))
+            .collect()
+    }
+
     /// As [`Simulator::evaluate`], calling `trace` after every physics step.
     pub fn evaluate_traced(
         &self,

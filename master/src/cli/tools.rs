@@ -136,8 +136,8 @@ pub(super) fn status(args: &StatusArgs) -> Result<()> {
 
 pub(super) fn serve(args: &ServeArgs, stop: &AtomicBool) -> Result<()> {
     let access = args.access.load(Some(args.listen))?;
-    let archive = serve::load_map(&args.map, args.centroids.as_deref())?;
-    serve::serve(archive, args.listen, args.http, access, stop)
+    let served = serve::served_map(&args.map, args.centroids.as_deref())?;
+    serve::serve(served, args.listen, args.http, access, stop)
 }
 
 pub(super) fn backend(args: &BackendArgs, stop: &AtomicBool) -> Result<()> {

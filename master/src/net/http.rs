@@ -60,6 +60,7 @@ impl Sources {
         let p = self.map.read();
         let stats = p.archive().stats();
         let run = self.run.as_ref();
+        let served = self.map.served();
         // This session's pace and what is left at it (a run's map only).
         let (rate, eta) = run
             .zip(p.evaluations())
@@ -93,7 +94,9 @@ impl Sources {
             "worker_list": workers,
             "rejected_results": run.map_or(0, |r| r.coordinator.rejected()),
             "scheduling": run.map(|r| r.scheduling),
-            "duration_s": run.and_then(|r| r.duration),
+            "duration_s": run.and_then(|r| r.duration).or(served.and_then(|s| s.duration)),
+            "map_file": served.map(|s| s.file.display().to_string()),
+            "centroid_file": served.and_then(|s| s.centroids.as_ref()).map(|c| c.display().to_string()),
             "last_checkpoint": self.map.last_checkpoint(),
             "finished": p.finished(),
         })

@@ -1,11 +1,28 @@
 //! What the archive service and the HTTP endpoints read: the map of a run in progress, shared
 //! with its loop, or a finished map loaded from a file, which `serve` owns outright. A reader
 //! sees whole generations; a map file does not record how many evaluations built it, so those
-//! counts are absent rather than made up.
+//! counts are absent rather than made up (its run directory's log.dat, when beside it, gives
+//! its curves).
 
-use crate::run::live::{CheckpointNote, LiveMap, MapView, ProgressPoint};
+use crate::run::live::{thin, CheckpointNote, LiveMap, MapView, ProgressPoint};
 use gaitmap_common::qd::archive::Archive;
+use std::path::PathBuf;
 use std::sync::Arc;
+
+/// A finished map served from a file, with what its run directory says about it.
+pub struct ServedMap {
+    /// The map.
+    pub archive: Archive,
+    /// The map file as given, and the centroid file that numbered a text map (the page shows
+    /// the commands that replay a niche of it).
+    pub file: PathBuf,
+    /// The centroid file, for a text map.
+    pub centroids: Option<PathBuf>,
+    /// Seconds of walking per evaluation, when performances are metres (a hexapod map).
+    pub duration: Option<f64>,
+    /// The curves of the run that built it, from its log.dat (empty without one).
+    pub progress: Vec<ProgressPoint>,
+}
 
 /// The map the services read.
 #[derive(Clone)]
@@ -13,7 +30,7 @@ pub enum MapSource {
     /// A run's map, growing while its loop inserts generations.
     Run(Arc<LiveMap>),
     /// A finished map loaded from a file.
-    File(Arc<Archive>),
+    File(Arc<ServedMap>),
 }
 
 /// One look at the map, held until dropped (a run's loop waits for it to insert).
@@ -32,16 +49,25 @@ impl MapSource {
         MapRead {
             held: match self {
                 MapSource::Run(map) => Held::Run(map.read()),
-                MapSource::File(archive) => Held::File(archive),
+                MapSource::File(served) => Held::File(&served.archive),
             },
         }
     }
 
-    /// The run's progress in this session, at most `points` of it; none for a map file.
+    /// The run's progress in this session, or a map file's from its log.dat, at most `points`
+    /// of it.
     pub fn progress(&self, points: usize) -> Vec<ProgressPoint> {
         match self {
             MapSource::Run(map) => map.progress(points),
-            MapSource::File(_) => Vec::new(),
+            MapSource::File(served) => thin(&served.progress, points),
+        }
+    }
+
+    /// The served map file, if the map is one.
+    pub fn served(&self) -> Option<&ServedMap> {
+        match self {
+            MapSource::Run(_) => None,
+            MapSource::File(served) => Some(served),
         }
     }
 

@@ -34,6 +34,18 @@ pub struct ProgressPoint {
     pub qd_score: f64,
 }
 
+/// At most `points` of `all`, evenly thinned, the last kept: what a progress chart draws.
+pub fn thin(all: &[ProgressPoint], points: usize) -> Vec<ProgressPoint> {
+    let step = all.len().div_ceil(points.max(1)).max(1);
+    let mut thinned: Vec<ProgressPoint> = all.iter().step_by(step).copied().collect();
+    if let Some(last) = all.last() {
+        if thinned.last() != Some(last) {
+            thinned.push(*last);
+        }
+    }
+    thinned
+}
+
 /// The last checkpoint written.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CheckpointNote {
@@ -104,16 +116,7 @@ impl LiveMap {
 
     /// The progress of this session, at most `points` of it (evenly thinned, the last kept).
     pub fn progress(&self, points: usize) -> Vec<ProgressPoint> {
-        let journal = self.journal();
-        let all = &journal.progress;
-        let step = all.len().div_ceil(points.max(1)).max(1);
-        let mut thinned: Vec<ProgressPoint> = all.iter().step_by(step).copied().collect();
-        if let Some(last) = all.last() {
-            if thinned.last() != Some(last) {
-                thinned.push(*last);
-            }
-        }
-        thinned
+        thin(&self.journal().progress, points)
     }
 
     /// The last checkpoint of this session.
