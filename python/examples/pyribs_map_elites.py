@@ -13,7 +13,6 @@ GAITMAP_TOKEN), with the same results.
 import argparse
 import time
 
-import numpy as np
 from ribs.archives import CVTArchive
 from ribs.emitters import GaussianEmitter
 from ribs.schedulers import Scheduler
@@ -34,16 +33,9 @@ def main():
     centroids = gaitmap.cvt(args.niches, 50 * args.niches, args.seed)
     archive = CVTArchive(solution_dim=gaitmap.GENOME_LENGTH, centroids=centroids,
                          ranges=[(0.0, 1.0)] * gaitmap.DESCRIPTOR_DIM, seed=args.seed)
-    # Random genomes are 98.75 % infeasible: start from ones that walk, found by sampling.
-    rng = np.random.default_rng(args.seed)
-    starts = np.empty((0, gaitmap.GENOME_LENGTH))
-    sampled = 0
-    while len(starts) < 2:
-        batch = rng.random((2000, gaitmap.GENOME_LENGTH))
-        walked = evaluate(batch)
-        sampled += len(batch)
-        starts = np.vstack([starts, batch[np.array(walked.outcome) == "completed"]])
-    print(f"{len(starts)} walking genomes in {sampled} random ones")
+    # Random genomes are 98.75 % infeasible: start from ones that walk.
+    starts = gaitmap.random_walkers(2, seed=args.seed, evaluate=evaluate)
+    print(f"{len(starts)} random genomes that walk")
     emitter = GaussianEmitter(archive, sigma=0.1, initial_solutions=starts,
                               bounds=[(0.0, 1.0)] * gaitmap.GENOME_LENGTH,
                               batch_size=args.batch, seed=args.seed)
@@ -57,15 +49,12 @@ def main():
         print(f"iteration {i:3d}: {len(archive):5d} niches, best {s.obj_max / 5.0:.3f} m/s, "
               f"mean {s.obj_mean / 5.0:.3f} m/s, {time.time() - started:.0f} s")
 
-    # The map pyribs built, adapted to a failed leg 1 as gaitmap-adapt would.
+    # The map pyribs built as a gaitmap map (its cells in the CVT's numbering), adapted to a
+    # failed leg 1 as gaitmap-adapt would.
     data = archive.data()
-    path = "pyribs_map.dat"
-    with open(path, "w") as f:
-        for objective, index, measures, solution in zip(data["objective"], data["index"],
-                                                        data["measures"], data["solution"]):
-            values = [objective, *centroids[index], *measures, *solution]
-            f.write(" ".join(repr(float(v)) for v in values) + "\n")
-    mboa = gaitmap.Mboa(gaitmap.Map.load(path))
+    map_ = gaitmap.Map.from_arrays(centroids, data["objective"], data["measures"],
+                                   data["solution"], niches=data["index"])
+    mboa = gaitmap.Mboa(map_)
     while (trial := mboa.ask()) is not None:
         mboa.tell(float(evaluate(trial["genome"][None, :], failed_legs=[1]).performance[0]))
     candidate, niche, metres = mboa.best()

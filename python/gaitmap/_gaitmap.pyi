@@ -75,32 +75,66 @@ class Map:
     def load(path: _Path, centroids: Optional[_Path] = None) -> "Map":
         """Reads a binary gaitmap archive or a reference text map (with its centroid file its
         niches get their CVT numbers; without, they are numbered by line)."""
+    @staticmethod
+    def from_arrays(
+        centroids: npt.ArrayLike,
+        performance: Sequence[float],
+        descriptors: npt.ArrayLike,
+        genomes: npt.ArrayLike,
+        niches: Optional[Sequence[int]] = None,
+    ) -> "Map":
+        """A map over the CVT `centroids` (k, dim) holding one elite per row of `performance`,
+        `descriptors` (n, dim) and `genomes` (n, 32): in the niche `niches` gives, or without it
+        the niche nearest the descriptor (the better of two for one niche kept). Another
+        library's archive (pyribs' `CVTArchive`: its centroids and data) becomes a gaitmap map
+        for `Mboa` and `save`. Raises ValueError for mismatched shapes, a niche out of range or
+        given twice, or a gene outside [0, 1]."""
     def save(self, path: _Path, format: str = "text") -> None:
         """Writes the map atomically: "text" (45 columns) or "binary" (needs the whole CVT)."""
     def __len__(self) -> int: ...
     niche_count: int
+    """Niches of the CVT, filled or not."""
     niches: npt.NDArray[np.uint32]
+    """The filled niches' numbers, ascending; every other array follows this order."""
     performance: npt.NDArray[np.float64]
+    """Each elite's performance (m walked in its evaluation)."""
     centroids: npt.NDArray[np.float64]
+    """(n, 6): each elite's niche centroid."""
     descriptors: npt.NDArray[np.float64]
+    """(n, 6): each elite's measured descriptor (duty factors)."""
     genomes: npt.NDArray[np.float64]
+    """(n, 32): each elite's genome."""
     cvt_centroids: Optional[npt.NDArray[np.float64]]
+    """(niche_count, 6): every centroid of the CVT, or None for a text map loaded without its
+    centroid file."""
 
 class Trial(TypedDict):
+    """What `Mboa.ask` returns: the trial to run next."""
+
     candidate: int
+    """The elite's position in the map's arrays."""
     niche: int
+    """Its niche."""
     genome: npt.NDArray[np.float64]
+    """(32,): the gait to walk."""
     predicted: float
+    """What the Gaussian process expects it to walk, m."""
 
 class Mboa:
     """M-BOA over a map: the decisions of `gaitmap-adapt run`, one trial at a time."""
 
-    def __init__(self, map: Map, preset: str = "mailer2021") -> None: ...
+    def __init__(self, map: Map, preset: str = "mailer2021") -> None:
+        """The search over `map` with a preset's settings: "mailer2021" (the paper's code) or
+        "cully2015". Raises ValueError for another preset or an empty map."""
     def ask(self) -> Optional[Trial]:
         """The next trial, or None once the search has stopped."""
     def tell(self, measured: float) -> None:
         """What the trial asked for walked: metres, in a trial as long as the map's evaluations."""
     stopped: bool
+    """Whether the search has stopped."""
     stop_reason: Optional[str]
+    """Why it stopped, in the words of `gaitmap-adapt run`; None while it goes on."""
     trials: list[tuple[int, int, float]]
-    def best(self) -> Optional[tuple[int, int, float]]: ...
+    """(candidate, niche, metres measured) of every trial told, in order."""
+    def best(self) -> Optional[tuple[int, int, float]]:
+        """The trial that walked farthest, as (candidate, niche, metres); None before any."""

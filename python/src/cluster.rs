@@ -8,7 +8,6 @@ use gaitmap_common::sim::OUTCOMES;
 use gaitmap_proto as pb;
 use gaitmap_proto::token::Token;
 use gaitmap_proto::{Authorized, ClientAccess, MAX_GENOMES_PER_BATCH};
-use numpy::PyReadonlyArray2;
 use pyo3::exceptions::{PyConnectionError, PyPermissionError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -90,7 +89,7 @@ impl Cluster {
     fn evaluate(
         &self,
         py: Python<'_>,
-        genomes: PyReadonlyArray2<'_, f64>,
+        genomes: crate::evaluations::Floats2<'_>,
         failed_legs: Vec<usize>,
         duration: f64,
     ) -> PyResult<Evaluations> {

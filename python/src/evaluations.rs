@@ -7,13 +7,17 @@ use gaitmap_common::hexapod::damage::FailedLegs;
 use gaitmap_common::hexapod::genome::Genome;
 use gaitmap_common::sim::{Mode, SimSettings, Walkers, OUTCOMES};
 use gaitmap_common::util::parallel;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use std::sync::LazyLock;
 
 /// The simulators of the walk lengths asked for so far: loading the robot and its hulls costs
 /// milliseconds, as much as a hundred infeasible genomes.
 static WALKERS: LazyLock<Walkers> = LazyLock::new(Walkers::default);
+
+/// A 2-D array of floats as Python hands it over: any array-like (a list of lists, float32) is
+/// converted by numpy, as the stub's `ArrayLike` promises.
+pub type Floats2<'py> = PyArrayLike2<'py, f64, AllowTypeChange>;
 
 /// The rows of an `(n, 32)` array as genomes, refused with the command line's messages.
 pub fn genomes(array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Genome>> {
@@ -96,7 +100,7 @@ impl Walks {
 #[pyo3(signature = (genomes, *, failed_legs = Vec::new(), duration = 5.0, threads = None))]
 pub fn evaluate(
     py: Python<'_>,
-    genomes: PyReadonlyArray2<'_, f64>,
+    genomes: Floats2<'_>,
     failed_legs: Vec<usize>,
     duration: f64,
     threads: Option<usize>,

@@ -113,6 +113,74 @@ impl Map {
         )
     }
 
+    /// A map over the CVT `centroids` (`(k, dim)`) holding one elite per row of `performance`,
+    /// `descriptors` (`(n, dim)`) and `genomes` (`(n, 32)`): in the niche `niches` gives for it
+    /// or, without `niches`, the niche nearest its descriptor (the better of two for one niche
+    /// kept, as a map keeps it). What another library's archive becomes for M-BOA and `save`.
+    #[staticmethod]
+    #[pyo3(signature = (centroids, performance, descriptors, genomes, niches = None))]
+    fn from_arrays(
+        centroids: evaluations::Floats2<'_>,
+        performance: Vec<f64>,
+        descriptors: evaluations::Floats2<'_>,
+        genomes: evaluations::Floats2<'_>,
+        niches: Option<Vec<u64>>,
+    ) -> PyResult<Map> {
+        let (centroids, descriptors) = (centroids.as_array(), descriptors.as_array());
+        let dim = centroids.ncols();
+        if centroids.nrows() < 1 || dim < 1 {
+            return Err(value_error("centroids must be a (k, dim) array with k and dim at least 1"));
+        }
+        let n = performance.len();
+        let rows = [("descriptors", descriptors.nrows()), ("genomes", genomes.as_array().nrows())];
+        if let Some((name, r)) = rows.iter().find(|(_, r)| *r != n) {
+            return Err(value_error(format!("{name} has {r} rows and performance {n} values")));
+        }
+        if descriptors.ncols() != dim {
+            return Err(value_error(format!(
+                "descriptors have {} columns and the centroids {dim}",
+                descriptors.ncols()
+            )));
+        }
+        if let Some(niches) = &niches {
+            if niches.len() != n {
+                return Err(value_error(format!("niches has {} values and performance {n}", niches.len())));
+            }
+        }
+        let genomes = evaluations::genomes(&genomes)?;
+        let flat: Vec<f64> = centroids.iter().copied().collect();
+        let centroids = Arc::new(Centroids::new(flat, dim));
+        let mut archive = Archive::new(centroids.clone(), genomes.first().map_or(32, |g| g.0.len()));
+        let mut seen = vec![false; centroids.len()];
+        for (i, genome) in genomes.iter().enumerate() {
+            let descriptor: Vec<f64> = descriptors.row(i).iter().copied().collect();
+            if !performance[i].is_finite() || descriptor.iter().any(|v| !v.is_finite()) {
+                return Err(value_error(format!("elite {i}: its performance and descriptor must be finite")));
+            }
+            let niche = match &niches {
+                Some(niches) => {
+                    let niche = niches[i] as usize;
+                    if niche >= centroids.len() {
+                        return Err(value_error(format!(
+                            "elite {i}: niche {niche} is not one of the {} centroids",
+                            centroids.len()
+                        )));
+                    }
+                    if std::mem::replace(&mut seen[niche], true) {
+                        return Err(value_error(format!("elite {i}: niche {niche} is given twice")));
+                    }
+                    niche
+                }
+                None => centroids.niche_of(&descriptor),
+            };
+            archive.insert_in(niche, &genome.0, performance[i], &descriptor);
+        }
+        Ok(Map {
+            archive,
+            whole_cvt: true,
+        })
+    }
+
     /// Writes the map: `format` "text" (the reference 45-column format) or "binary" (the
     /// gaitmap archive, which needs the whole CVT), atomically.
     #[pyo3(signature = (path, format = "text"))]

@@ -135,6 +135,53 @@ def test_a_map_reads_into_arrays_and_writes_back_byte_for_byte(tmp_path, small_m
         plain.save(tmp_path / "no.bin", format="binary")
 
 
+def test_the_stub_names_what_the_module_has():
+    """docs/python-api.md is generated from the stub: every name it documents must exist."""
+    import ast
+    stub = ast.parse((ROOT / "python" / "gaitmap" / "_gaitmap.pyi").read_text())
+    for node in stub.body:
+        if isinstance(node, (ast.ClassDef, ast.FunctionDef)) and not node.name.startswith("_"):
+            if node.name == "Trial":
+                continue  # a TypedDict of the stub only: what `ask` returns is a plain dict
+            assert hasattr(gaitmap, node.name), node.name
+            if isinstance(node, ast.ClassDef):
+                for member in node.body:
+                    name = getattr(member, "name", None) or getattr(getattr(member, "target", None), "id", None)
+                    if name and not name.startswith("_"):
+                        assert hasattr(getattr(gaitmap, node.name), name), f"{node.name}.{name}"
+
+
+def test_a_map_built_from_arrays_is_the_map_file_they_came_from(tmp_path, small_map):
+    archive, centroids = small_map
+    whole = gaitmap.Map.load(archive, centroids)
+    cvt = np.loadtxt(centroids, ndmin=2)
+    # With the niches given, and placed by their descriptors: both the map file's map.
+    for niches in (whole.niches, None):
+        built = gaitmap.Map.from_arrays(cvt, whole.performance, whole.descriptors, whole.genomes,
+                                        niches=niches)
+        assert built.niches.tolist() == whole.niches.tolist()
+        assert built.genomes.tolist() == whole.genomes.tolist()
+        assert built.cvt_centroids.tolist() == cvt.tolist()
+        built.save(tmp_path / "built.bin", format="binary")
+        assert gaitmap.Map.load(tmp_path / "built.bin").performance.tolist() == \
+            whole.performance.tolist()
+    # Placed by descriptor, the better of two elites for one niche is kept.
+    twice = gaitmap.Map.from_arrays(cvt, [0.1, 0.3], whole.descriptors[[0, 0]],
+                                    whole.genomes[[0, 1]])
+    assert len(twice) == 1 and twice.performance.tolist() == [0.3]
+    assert twice.genomes.tolist() == [whole.genomes[1].tolist()]
+    with pytest.raises(ValueError, match="given twice"):
+        gaitmap.Map.from_arrays(cvt, [0.1, 0.2], whole.descriptors[:2], whole.genomes[:2],
+                                niches=[3, 3])
+    with pytest.raises(ValueError, match="not one of the 100 centroids"):
+        gaitmap.Map.from_arrays(cvt, [0.1], whole.descriptors[:1], whole.genomes[:1],
+                                niches=[100])
+    with pytest.raises(ValueError, match="descriptors have 5 columns"):
+        gaitmap.Map.from_arrays(cvt, [0.1], whole.descriptors[:1, :5], whole.genomes[:1])
+    with pytest.raises(ValueError, match="genome 0"):
+        gaitmap.Map.from_arrays(cvt, [0.1], whole.descriptors[:1], whole.genomes[:1] + 2)
+
+
 @pytest.mark.parametrize("preset", ["mailer2021", "cully2015"])
 def test_mboa_decides_as_gaitmap_adapt_does(small_map, preset):
     archive, centroids = small_map
@@ -297,3 +344,26 @@ def test_ctrl_c_stops_a_wait_for_a_cluster_without_workers(tmp_path):
     finally:
         master.kill()
         master.wait()
+
+
+def test_any_array_like_is_genomes_and_random_walkers_walk():
+    walkers = gaitmap.random_walkers(2, seed=3, batch=1000)
+    assert walkers.shape[1] == 32 and len(walkers) >= 2
+    assert gaitmap.random_walkers(2, seed=3, batch=1000).tolist() == walkers.tolist()
+    exact = gaitmap.evaluate(walkers)
+    assert set(exact.outcome) == {"completed"}
+    # A list of lists and float32 are converted as numpy converts them.
+    assert gaitmap.evaluate(walkers.tolist()).performance.tolist() == exact.performance.tolist()
+    single = walkers.astype(np.float32)
+    assert gaitmap.evaluate(single).performance.tolist() == \
+        gaitmap.evaluate(single.astype(np.float64)).performance.tolist()
+
+
+def test_the_qdax_example_builds_a_map_and_adapts_it():
+    pytest.importorskip("qdax")
+    out = run(sys.executable, ROOT / "python" / "examples" / "qdax_map_elites.py",
+              "--niches", "100", "--iterations", "2", "--batch", "100")
+    lines = out.splitlines()
+    assert lines[0].endswith("random genomes that walk"), out
+    assert [l.split(":")[0] for l in lines[1:3]] == ["iteration   1", "iteration   2"], out
+    assert "M-BOA found niche" in lines[-1], out

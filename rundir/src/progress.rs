@@ -33,6 +33,11 @@ pub struct ProgressRecord {
     /// with in-process workers only, the difference between two records of a session is the
     /// core-seconds their evaluations cost, whatever else shared the machine.
     pub process_cpu_seconds: f64,
+    /// The machine's load average over the last minute then (Linux; none elsewhere, and in
+    /// records written before it was kept): a figure above the run's own threads says something
+    /// else shared the cores, so its times (not its CPU seconds) are not the run's alone.
+    #[serde(default)]
+    pub load_average: Option<f64>,
     /// In-process evaluation threads.
     pub local_workers: usize,
     /// Workers registered then, the in-process ones included.

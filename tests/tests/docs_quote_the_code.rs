@@ -139,3 +139,64 @@ fn the_preset_table_of_building_maps_is_the_presets() {
         "docs/building-maps.md states the fitted dump period's rule"
     );
 }
+
+/// Every Rust source of the workspace's crates, with string continuations (`\` at a line's end
+/// and the next line's indentation) joined, so a message reads as the user sees it.
+fn rust_sources() -> String {
+    let mut text = String::new();
+    let mut dirs: Vec<PathBuf> = [
+        "adapt",
+        "cli",
+        "common",
+        "experiments",
+        "master",
+        "proto",
+        "rundir",
+        "worker",
+    ]
+    .iter()
+    .map(|c| root().join(c).join("src"))
+    .collect();
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                text.push_str(&read(&path));
+            }
+        }
+    }
+    let mut joined = String::with_capacity(text.len());
+    let mut rest = text.as_str();
+    while let Some(i) = rest.find("\\\n") {
+        joined.push_str(&rest[..i]);
+        rest = rest[i + 2..].trim_start();
+    }
+    joined.push_str(rest);
+    joined
+}
+
+#[test]
+fn every_message_the_troubleshooting_page_quotes_is_one_the_code_writes() {
+    let page = read(&root().join("docs/troubleshooting.md"));
+    let code = rust_sources();
+    let mut quoted = 0;
+    for row in page.lines().filter(|l| l.starts_with("| `")) {
+        let cell = row.split(" | ").next().unwrap().trim_start_matches("| ");
+        // The cell's backticked fragments: `a` ... `b`, a message read without its values. A
+        // fragment may itself hold backticks (`resume`), so the cell is split at "` ... `".
+        for fragment in cell
+            .trim_matches('`')
+            .split("` ... `")
+            .map(|f| f.replace("\\|", "|"))
+        {
+            quoted += 1;
+            assert!(
+                code.contains(&fragment),
+                "docs/troubleshooting.md quotes {fragment:?}, which no message of the code holds"
+            );
+        }
+    }
+    assert!(quoted >= 20, "the page quotes {quoted} messages");
+}

@@ -17,3 +17,14 @@ def write_between(path, begin, end, text):
     with open(path + ".tmp", "w", encoding="utf-8") as f:
         f.write(f"{head}{begin}\n{text}\n{end}{tail}")
     os.replace(path + ".tmp", path)
+
+
+def check_between(path, begin, end, text):
+    """Whether the block between the lines `begin` and `end` of `path` is exactly `text` (what
+    `write_between` would write); exits with a one-line error if the file lacks either marker."""
+    with open(path, encoding="utf-8") as f:
+        document = f.read()
+    if begin not in document or end not in document:
+        sys.exit(f"{path} lacks the marker lines {begin!r} and {end!r}")
+    block = document.split(begin, 1)[1].split(end, 1)[0]
+    return block == f"\n{text}\n"

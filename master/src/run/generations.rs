@@ -258,6 +258,7 @@ impl Loop<'_> {
             random_phase: view.in_random_phase(),
             unix_seconds: unix_seconds(),
             process_cpu_seconds: process_cpu_seconds(),
+            load_average: load_average(),
             local_workers: self.local_workers,
             workers: self.coordinator.worker_count(),
         })?;
@@ -314,6 +315,16 @@ fn unix_seconds() -> f64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// The one-minute load average (Linux's /proc/loadavg), if the system says.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// User and system CPU seconds this process has used (0 where the system does not say).
