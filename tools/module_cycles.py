@@ -1,19 +1,63 @@
 #!/usr/bin/env python3
-"""Lists pairs of modules of one crate that import each other (through `use crate::`,
-`use super::`, `use self::` or a child module's name), counting only code outside test
-modules, and pairs of sibling folders (a module and everything under it) where something in
-each imports something in the other. Prints nothing when there are none. A reading aid for
-keeping dependencies one-way, not a compiler: macros and fully qualified paths in expressions
-are not followed.
+"""Lists the import cycles among the modules of each crate, of any length (modules that import
+each other through `use crate::`, `use super::`, `use self::` or a child module's name,
+counting only code outside test modules), and among sibling folders (a module and everything
+under it) where something in each imports something in the next. Prints nothing when there
+are none. A reading aid for keeping dependencies one-way, not a compiler: macros and fully
+qualified paths in expressions are not followed.
 
-    python3 tools/module_cycles.py            # every crate of the workspace
+    python3 tools/module_cycles.py            # every crate of the repository
+
+The crates are every folder with a Cargo.toml and a src/ (the workspace's members and the
+Python package; not third_party/, whose crate is rapier's own).
 """
-import itertools
 import os
 import re
 import sys
 
-CRATES = ["common", "proto", "cli", "master", "worker", "adapt", "experiments", "tests"]
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def crates():
+    """Every crate folder of the repository but vendored ones, sorted."""
+    return sorted(d for d in os.listdir(ROOT)
+                  if d not in ("third_party", "target") and os.path.isdir(os.path.join(ROOT, d, "src"))
+                  and os.path.exists(os.path.join(ROOT, d, "Cargo.toml")))
+
+
+def cycles(graph):
+    """The strongly connected components of `graph` (node -> successors) with more than one
+    node: each is a set of nodes every one of which reaches every other (Tarjan's algorithm)."""
+    index, low, on_stack, stack, found = {}, {}, set(), [], []
+    counter = [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = set()
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.add(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(component)
+
+    sys.setrecursionlimit(10_000)
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
 
 
 def modules(src):
@@ -67,28 +111,25 @@ def folder_dependencies(deps):
     return folders
 
 
+def name(module):
+    return "::".join(module) or "crate"
+
+
 def main():
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    cycles = 0
-    for crate in CRATES:
-        src = os.path.join(root, crate, "src")
-        if not os.path.isdir(src):
-            continue
-        mods = modules(src)
+    found = 0
+    for crate in crates():
+        mods = modules(os.path.join(ROOT, crate, "src"))
         deps = {m: imports(m, p, mods) for m, p in mods.items()}
-        for a, b in itertools.combinations(sorted(deps), 2):
-            if b in deps[a] and a in deps[b]:
-                cycles += 1
-                print(f"{crate}: {'::'.join(a) or 'crate'} <-> {'::'.join(b) or 'crate'}")
-        folders = folder_dependencies(deps)
-        for a, b in itertools.combinations(sorted(folders), 2):
-            is_folder = any(m[:len(a)] == a and m != a for m in mods) or \
-                any(m[:len(b)] == b and m != b for m in mods)
-            pair_reported = b in deps.get(a, set()) and a in deps.get(b, set())
-            if is_folder and b in folders[a] and a in folders[b] and not pair_reported:
-                cycles += 1
-                print(f"{crate}: folder {'::'.join(a)} <-> folder {'::'.join(b)}")
-    sys.exit(1 if cycles else 0)
+        module_cycles = cycles(deps)
+        for component in module_cycles:
+            found += 1
+            print(f"{crate}: {' <-> '.join(name(m) for m in sorted(component))}")
+        for component in cycles(folder_dependencies(deps)):
+            has_folder = any(any(m[:len(f)] == f and m != f for m in mods) for f in component)
+            if has_folder and component not in module_cycles:
+                found += 1
+                print(f"{crate}: folders {' <-> '.join(name(f) for f in sorted(component))}")
+    sys.exit(1 if found else 0)
 
 
 if __name__ == "__main__":

@@ -34,7 +34,8 @@ END = "<!-- end of map costs -->"
 # The share of 240 workers' time spent evaluating at the paper's batch of 2,390, pipelined:
 # the cluster part of the utilisation benchmark (docs/performance.md#the-cluster-at-the-papers-scale).
 BUSY_AT_240 = 0.932
-# The presets' evaluations (RunConfig::preset; docs/building-maps.md's table, which a test checks).
+# The paper presets' niches and evaluations (RunConfig::preset; docs/building-maps.md's table,
+# which a test checks against the code).
 PRESETS = [("quick", 200, 10_000), ("paper-20k", 20_000, 40_001_430), ("paper-40k", 40_000, 40_001_430)]
 
 
@@ -57,24 +58,47 @@ def quiet(record):
     return load is not None and load <= record["local_workers"] + 0.5
 
 
-def price(measurements, offspring):
-    """Core-seconds per evaluation over consecutive record pairs of one session, both in the
-    phase asked for, with in-process workers only and (for offspring) a quiet machine."""
+# Whose offspring set the price: a map whose elites walk, as a 40 M-evaluation map's do for most
+# of its budget (a young map's offspring are cheaper: more of them end early).
+OFFSPRING_FROM = "100-seed1.progress.jsonl"
+# Whose random genomes set their price: the first 100 batches of a paper map.
+RANDOM_FROM = "paper-20k-random.progress.jsonl"
+# The quick preset, timed whole.
+QUICK_FROM = "quick-seed1.progress.jsonl"
+
+
+def pairs(recs):
+    """Consecutive records of one session with in-process workers only."""
+    for a, b in zip(recs, recs[1:]):
+        if a["session_started"] == b["session_started"] and b["workers"] == b["local_workers"]:
+            yield a, b
+
+
+def price(recs, offspring):
+    """Core-seconds per evaluation over the record pairs of `recs` in the phase asked for (for
+    offspring, on a quiet machine), and the evaluations it covers."""
     cpu = evaluations = 0.0
-    for recs in measurements.values():
-        for a, b in zip(recs, recs[1:]):
-            if a["session_started"] != b["session_started"] or b["workers"] != b["local_workers"]:
-                continue
-            if (not a["random_phase"]) != offspring or (not b["random_phase"]) != offspring:
-                continue
-            if offspring and not (quiet(a) and quiet(b)):
-                continue
-            cpu += b["process_cpu_seconds"] - a["process_cpu_seconds"]
-            evaluations += b["evaluations"] - a["evaluations"]
+    for a, b in pairs(recs):
+        if (not a["random_phase"]) != offspring or (not b["random_phase"]) != offspring:
+            continue
+        if offspring and not (quiet(a) and quiet(b)):
+            continue
+        cpu += b["process_cpu_seconds"] - a["process_cpu_seconds"]
+        evaluations += b["evaluations"] - a["evaluations"]
     if evaluations == 0:
         kind = "offspring on a quiet machine" if offspring else "random genomes"
         sys.exit(f"the measurements in {COSTS} hold no stretch of {kind}")
     return cpu / evaluations, int(evaluations)
+
+
+def whole_run(recs):
+    """A run timed whole: its core-seconds, scaled from the span its records cover (the first
+    generation's is before the first record) to all its evaluations."""
+    first, last = recs[0], recs[-1]
+    if first["session_started"] != last["session_started"]:
+        sys.exit("the quick preset's run must be one session")
+    span = last["evaluations"] - first["evaluations"]
+    return (last["process_cpu_seconds"] - first["process_cpu_seconds"]) * last["evaluations"] / span
 
 
 def random_phase_end(niches, log_lines):
@@ -85,26 +109,19 @@ def random_phase_end(niches, log_lines):
     return None
 
 
-def random_phases():
-    """Where the random phase of each preset ends: the median of the committed maps."""
-    ends = {}
-    for name, niches, _ in PRESETS:
-        found = []
-        for d in sorted(os.listdir(PAPER_MAPS)):
-            log = os.path.join(PAPER_MAPS, d, "log.dat")
-            if d.startswith(name + "-seed") and os.path.exists(log):
-                with open(log) as f:
-                    lines = [(int(l.split()[0]), int(l.split()[1])) for l in f if l.strip()]
-                found.append(random_phase_end(niches, lines))
-        quick = os.path.join(COSTS, f"{name}-seed1.progress.jsonl")
-        if os.path.exists(quick):
-            recs = records(quick)
-            found.append(next((r["evaluations"] for r in recs if not r["random_phase"]), None))
-        found = [e for e in found if e is not None]
-        if not found:
-            sys.exit(f"no committed map says where the random phase of {name} ends")
-        ends[name] = (int(statistics.median(found)), len(found))
-    return ends
+def paper_random_phase(name, niches):
+    """Where the random phase of a paper preset ends: the median of the committed Part A maps."""
+    found = []
+    for d in sorted(os.listdir(PAPER_MAPS)):
+        log = os.path.join(PAPER_MAPS, d, "log.dat")
+        if d.startswith(name + "-seed") and os.path.exists(log):
+            with open(log) as f:
+                lines = [(int(l.split()[0]), int(l.split()[1])) for l in f if l.strip()]
+            found.append(random_phase_end(niches, lines))
+    found = [e for e in found if e is not None]
+    if not found:
+        sys.exit(f"no committed map in {PAPER_MAPS} says where the random phase of {name} ends")
+    return int(statistics.median(found)), len(found)
 
 
 def hours(seconds):
@@ -115,33 +132,49 @@ def hours(seconds):
     return f"{seconds / 86400:,.0f} days"
 
 
+def load(name):
+    path = os.path.join(COSTS, name)
+    if not os.path.exists(path):
+        sys.exit(f"{path} is missing: the cost table is computed from it")
+    return records(path)
+
+
+def offspring_price():
+    """The core-seconds an offspring costs: the figure every page that prices a map quotes."""
+    return price(load(OFFSPRING_FROM), offspring=True)[0]
+
+
 def table():
-    files = sorted(f for f in os.listdir(COSTS) if f.endswith(".progress.jsonl"))
-    measurements = {f: records(os.path.join(COSTS, f)) for f in files}
-    offspring, n_offspring = price(measurements, offspring=True)
-    random, n_random = price(measurements, offspring=False)
-    ends = random_phases()
+    offspring, n_offspring = price(load(OFFSPRING_FROM), offspring=True)
+    random, n_random = price(load(RANDOM_FROM), offspring=False)
+    quick = load(QUICK_FROM)
+    quick_random = next(r["evaluations"] for r in quick if not r["random_phase"])
     rows = [
         "| preset | evaluations | of them random | core-hours | on 2 cores | on 24 cores | on 240 workers |",
         "|---|---|---|---|---|---|---|",
     ]
-    for name, _, total in PRESETS:
-        end, maps = ends[name]
+    core_seconds = whole_run(quick)
+    rows.append(f"| `quick` | {quick[-1]['evaluations']:,} | {quick_random:,} | "
+                f"{core_seconds / 3600:,.2f} (timed whole) | {hours(core_seconds / 2)} | - | - |")
+    paper = 0.0
+    for name, niches, total in PRESETS[1:]:
+        end, maps = paper_random_phase(name, niches)
         core_seconds = end * random + (total - end) * offspring
-        cluster = hours(core_seconds / (240 * BUSY_AT_240)) if total > 1_000_000 else "-"
+        paper += 20 * core_seconds
         rows.append(
-            f"| `{name}` | {total:,} | {end:,} (median of {maps} map{'s' if maps > 1 else ''}) | "
-            f"{core_seconds / 3600:,.2f} | {hours(core_seconds / 2)} | {hours(core_seconds / 24)} | {cluster} |"
-        )
-    sources = ", ".join(f"`{f}`" for f in files)
+            f"| `{name}` | {total:,} | {end:,} (median of {maps} maps) | {core_seconds / 3600:,.0f} | "
+            f"{hours(core_seconds / 2)} | {hours(core_seconds / 24)} | "
+            f"{hours(core_seconds / (240 * BUSY_AT_240))} |")
+    rows.append(f"| the paper's 40 maps (20 a size) | {40 * 40_001_430:,} | | {paper / 3600:,.0f} | "
+                f"{hours(paper / 2)} | {hours(paper / 24)} | {hours(paper / (240 * BUSY_AT_240))} |")
     return "\n".join(rows + [
         "",
-        f"Prices (core-seconds per evaluation, CPU time of the master and its in-process workers "
-        f"over their progress records): **offspring {offspring:.3f}** ({n_offspring:,} "
-        f"evaluations on a quiet machine), random genomes {random:.4f} ({n_random:,} "
-        f"evaluations), from {sources} in `reproduction-data/costs/`. 240 workers are "
-        f"{BUSY_AT_240:.1%} busy at the paper's batch, pipelined (the utilisation benchmark); "
-        f"the wall times assume this machine's cores.",
+        f"Prices in core-seconds per evaluation, the CPU time of the master and its in-process "
+        f"workers between their progress records: **offspring {offspring:.3f}** (`{OFFSPRING_FROM}`, "
+        f"{n_offspring:,} evaluations with the machine otherwise idle), random genomes "
+        f"{random:.5f} (`{RANDOM_FROM}`, {n_random:,} evaluations), in `reproduction-data/costs/`. "
+        f"240 workers are {BUSY_AT_240:.1%} busy at the paper's batch, pipelined (the utilisation "
+        f"benchmark); the wall times assume this machine's cores.",
     ])
 
 

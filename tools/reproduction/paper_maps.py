@@ -17,13 +17,17 @@ Standard library only.
 """
 
 import argparse
+import contextlib
 import gzip
+import io
 import json
 import math
 import os
 import shutil
 import statistics
 import sys
+
+from markers import check_between, write_between
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -123,15 +127,17 @@ BEGIN = "<!-- Part A's tables: python3 tools/reproduction/paper_maps.py report -
 END = "<!-- end of Part A's tables -->"
 
 
+def tables_text(args):
+    """What `tables` prints, as one string (the figures written as a side effect if asked)."""
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        tables(args)
+    return printed.getvalue()
+
+
 def report(args):
     if getattr(args, "into", None):
-        import contextlib
-        import io
-        from markers import write_between
-        printed = io.StringIO()
-        with contextlib.redirect_stdout(printed):
-            tables(args)
-        write_between(args.into, BEGIN, END, printed.getvalue())
+        write_between(args.into, BEGIN, END, tables_text(args))
         print(f"{args.into}: Part A's tables rewritten", file=sys.stderr)
     else:
         tables(args)
@@ -185,7 +191,8 @@ def tables(args):
                   f"{m['wall_seconds']:,.0f} s on {m['cores']} cores; {offspring_cost(m, niches)}")
         if args.figures:
             path = os.path.join(args.figures, f"paper-maps-{niches // 1000}k.svg")
-            figure(path, niches, logs, ours)
+            if getattr(args, "write_figures", True):
+                figure(path, niches, logs, ours)
             print(f"\n![{niches:,} niches]({os.path.relpath(path, ROOT)})")
 
 
@@ -306,21 +313,13 @@ def collect(args):
 
 
 def check(args):
-    """Exits 1 unless every line of the report (tables, per-map lines) is in the given file,
-    so a report whose numbers no longer regenerate from the committed data fails CI."""
-    import contextlib
-    import io
-    args.figures = None
-    printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        tables(args)
-    with open(args.file, encoding="utf-8") as f:
-        text = set(line.rstrip() for line in f)
-    missing = [line for line in printed.getvalue().splitlines() if line.strip() and line not in text]
-    for line in missing:
-        print(f"{args.file}: not as the data regenerates it: {line}")
-    print(f"{len(missing)} of the report's lines missing from {args.file}", file=sys.stderr)
-    sys.exit(1 if missing else 0)
+    """Exits 1 unless the block between Part A's markers in the given file is exactly what the
+    committed data regenerates (a stale, reordered or missing line fails CI). The figures are
+    named as `report` names them, not written."""
+    args.figures, args.write_figures = os.path.join(ROOT, "docs", "reproduction"), False
+    if not check_between(args.file, BEGIN, END, tables_text(args)):
+        sys.exit(f"{args.file}: Part A's tables are not what the committed data regenerates; "
+                 "run tools/reproduction/regenerate.sh")
 
 
 def main():

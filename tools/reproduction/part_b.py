@@ -36,6 +36,8 @@ import subprocess
 import sys
 from datetime import datetime
 
+from markers import check_between, write_between
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 DATA = os.path.join(ROOT, "reproduction-data", "adaptation")
@@ -192,16 +194,17 @@ def cost_table(source):
                    f"{seconds:,.0f} | {seconds * meta['cores'] / timed:.3f} |")
     per = core_seconds / evaluations
     out.append(f"| all | | | {evaluations:,.0f} | | {per:.3f} |")
-    # The paper's experiment: 40 maps of 40,001,430 evaluations.
-    core_hours = 40 * 40_001_430 * per / 3600
-    out += ["", f"At {per:.3f} core-seconds per evaluation, the paper's 40 maps x 40,001,430 "
-            f"evaluations need {core_hours:,.0f} core-hours: {core_hours / 240 / 24:.1f} days on "
-            "240 cores.", ""]
-    return out, per
+    out += ["", "These are the wall times of builds before the same-bits rapier patch, on cores "
+            "shared with other work; what a map costs with today's build, the paper's 40 among "
+            "them, is [the cost table](docs/performance.md#what-a-map-costs).", ""]
+    return out
 
 
-def deciding_cost(source, most, per):
-    """What building maps up to `most` a size would cost at the measured price."""
+def deciding_cost(source, most):
+    """What building maps up to `most` a size would cost at today's offspring price (the cost
+    table's)."""
+    from map_cost import offspring_price
+    per = offspring_price()
     maps = os.path.join(source, "maps")
     names = os.listdir(maps)
     budgets = {config_values(os.path.join(maps, n, "config.toml"))["budget"] for n in names}
@@ -213,7 +216,8 @@ def deciding_cost(source, most, per):
     hours = more * budget * per / 3600
     return [f"Finding the paper's difference in every measure above needs {most} maps a size: "
             f"{more} more maps of {budget:,} evaluations, {hours:,.0f} core-hours at "
-            f"{per:.3f} core-seconds per evaluation ({hours / 2 / 24:.1f} days on 2 cores).", ""]
+            f"{per:.3f} core-seconds per evaluation, the cost table's offspring price "
+            f"({hours / 2 / 24:.1f} days on 2 cores).", ""]
 
 
 # The lines between which `report --into` writes the tables.
@@ -221,7 +225,9 @@ BEGIN = "<!-- Part B's tables: python3 tools/reproduction/part_b.py report --int
 END = "<!-- end of Part B's tables -->"
 
 
-def report(args):
+def report_text(args):
+    """Part B's tables as the committed data regenerates them (restored into args.exp, with
+    quality and statistics recomputed by the binaries in args.bin)."""
     restore(args)
     experiments = os.path.join(args.bin, "gaitmap-experiments")
     for step in ("quality", "stats"):
@@ -243,16 +249,18 @@ def report(args):
     lines.append("### The maps over their budget\n")
     lines += tables.progress_table(exp, small, large)
     lines.append("### Cost\n")
-    cost, per = cost_table(args.source)
-    lines += cost
+    lines += cost_table(args.source)
     lines.append("### The scale that would decide the comparisons between sizes\n")
     deciding, most = tables.deciding_table(exp, presets, small, large)
     lines += deciding
     if most:
-        lines += deciding_cost(args.source, most, per)
-    text = "\n".join(lines)
+        lines += deciding_cost(args.source, most)
+    return "\n".join(lines)
+
+
+def report(args):
+    text = report_text(args)
     if getattr(args, "into", None):
-        from markers import write_between
         write_between(args.into, BEGIN, END, text)
         print(f"{args.into}: Part B's tables rewritten", file=sys.stderr)
     else:
@@ -260,21 +268,12 @@ def report(args):
 
 
 def check(args):
-    """Exits 1 unless every line of the report is in `args.file`, so a report whose numbers no
-    longer regenerate from the committed data fails CI."""
-    import contextlib
-    import io
-    printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        report(args)
-    with open(args.file, encoding="utf-8") as f:
-        text = set(line.rstrip() for line in f)
-    missing = [line for line in printed.getvalue().splitlines()
-               if line.strip() and line not in text]
-    for line in missing:
-        print(f"{args.file}: not as the data regenerates it: {line}")
-    print(f"{len(missing)} of Part B's report lines missing from {args.file}", file=sys.stderr)
-    sys.exit(1 if missing else 0)
+    """Exits 1 unless the block between Part B's markers in `args.file` is exactly what the
+    committed data regenerates (a stale, reordered or missing line fails CI)."""
+    args.figures = None
+    if not check_between(args.file, BEGIN, END, report_text(args)):
+        sys.exit(f"{args.file}: Part B's tables are not what the committed data regenerates; "
+                 "run tools/reproduction/regenerate.sh")
 
 
 def main():

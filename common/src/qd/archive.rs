@@ -278,16 +278,6 @@ impl Archive {
         write_atomic(path, self.to_text().as_bytes())
     }
 
-    /// Rebuilds an archive over `centroids` from elites (each goes to the niche nearest its
-    /// descriptor, the better one winning where two meet).
-    pub fn from_elites(centroids: Arc<Centroids>, genome_len: usize, elites: &[Elite]) -> Archive {
-        let mut archive = Archive::new(centroids, genome_len);
-        for e in elites {
-            archive.insert(&e.genome, e.performance, &e.descriptor);
-        }
-        archive
-    }
-
     /// The compact binary format: header (magic, version, sizes), the centroids, the elites in
     /// fill order, and an FNV-1a checksum of everything before it.
     pub fn to_binary(&self) -> Vec<u8> {
@@ -377,15 +367,6 @@ impl Archive {
             archive.insert_in(niche, &genome, performance, descriptor);
         }
         Ok(archive)
-    }
-
-    /// Reads a binary archive file.
-    pub fn load_binary(path: &Path) -> Result<Archive, ArchiveError> {
-        let bytes = std::fs::read(path).map_err(|source| ArchiveError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-        Archive::from_binary(&bytes, &path.display().to_string())
     }
 }
 

@@ -14,10 +14,9 @@ pub struct SimSettings {
     pub servo_gain: f64,
     /// Damping of Rapier's velocity motor (large: the servo tracks its desired velocity stiffly).
     pub servo_damping: f32,
-    /// A foot touches the ground when its tibia's solids are within this separation of it, m.
-    /// 2 mm matches the reference's duty factors best on bred offspring (92 % of the gaits with
-    /// every duty factor within 0.05 of the reference's, 83 % at 2.5 mm and 89 % at 1.8); the
-    /// tripod's come within 0.008 of the reference's.
+    /// A foot touches the ground when its tibia's solids are within this separation of it, m:
+    /// the separation at which bred offspring's duty factors agree best with the reference's
+    /// (docs/simulation.md gives the agreement).
     pub contact_distance: f32,
     /// Friction on the ground and the tibias (combined by multiplication).
     pub foot_friction: f32,
@@ -27,10 +26,9 @@ pub struct SimSettings {
     pub dof_damping: f32,
     /// Rapier substeps per step.
     pub solver_iterations: usize,
-    /// Rapier's inner PGS iterations per substep. PyBullet solves 50. With friction in every
-    /// iteration, 24 is the fewest measured at which the tripod under each of the 21 damage
-    /// combinations stays within 0.03 m/s of the reference (16 left one case 0.035 off; at
-    /// Rapier's usual 4, with leg 4 failed the tripod turned and walked 0.074 instead of 0.152).
+    /// Rapier's inner PGS iterations per substep (PyBullet solves 50): with friction in every
+    /// iteration, the fewest at which the tripod under each of the 21 damage combinations stays
+    /// within 0.03 m/s of the reference (fewer let a damaged tripod turn; docs/lab-notes.md).
     pub pgs_iterations: usize,
     /// Solve friction in every PGS iteration, not only in Rapier's single relaxation pass
     /// after them (its default): otherwise friction gets one iteration however many the

@@ -187,9 +187,7 @@ fn evaluations_are_the_ones_earlier_builds_computed() {
     // Changes meant to make the simulation cheaper without changing it (the position limits
     // switched on only for steps in which they can act) must keep every bit: the 5-s tripod
     // intact, with legs 1 and 4 locked, and a wider gait. A change that moves a value on
-    // purpose updates the hash here and says so. Last moved by the map-building rule of the
-    // reference's hulls, with feet counted from 2 mm instead of 2.5 (the tripods' speeds kept
-    // every bit; their duty factors moved).
+    // purpose updates the hash here, and its commit says so (and CHANGELOG.md).
     let sim = simulator(5.0);
     let wide = tripod_with(|p| {
         p.v = 0.3;

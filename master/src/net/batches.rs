@@ -41,7 +41,7 @@ pub struct BatchService {
 /// of 5 s.
 pub fn check(request: &pb::EvaluateRequest) -> Result<pb::WalkSettings, String> {
     let genes = &request.genomes;
-    if !genes.len().is_multiple_of(GENOME_LEN) {
+    if genes.len() % GENOME_LEN != 0 {
         return Err(format!(
             "{} values are not whole genomes of {GENOME_LEN} genes",
             genes.len()

@@ -40,10 +40,8 @@ enum Node {
 }
 
 /// Points per leaf. In 6-D a search visits many leaves whatever their size; larger leaves mean
-/// fewer nodes and longer runs of the column-wise distance loop. Measured on the CVT benchmark
-/// at k = 40,000 (Lloyd phase, alternating binaries): 16 points 55.7 and 56.0 s, 24 49.6 s,
-/// 32 45.2, 41.3 and 44.6 s; at k = 4,000 48 and 64 were slower than 32; the engine's
-/// nearest-niche lookups cost the same at 16, 24 and 32 (3.2-3.7 us, within the noise).
+/// fewer nodes and longer runs of the column-wise distance loop. 32 was the fastest on the CVT
+/// benchmark (the sizes tried and their times: docs/lab-notes.md, the CVT levers).
 const LEAF_SIZE: usize = 32;
 
 impl KdTree {
