@@ -140,6 +140,35 @@ pub fn wait_for_port(port: u16, timeout: Duration) {
     }
 }
 
+/// A finished map served by `gaitmap-master serve` on loopback (a text map with its centroid
+/// file), its archive service on a free port and, with `page`, its HTTP page on another; ready
+/// when returned, with the ports (gRPC, HTTP). Its output goes to `log`.
+pub fn serve_map(
+    map: &Path,
+    centroids: &Path,
+    page: bool,
+    log: &Path,
+) -> (Process, u16, Option<u16>) {
+    let grpc = free_port();
+    let http = page.then(free_port);
+    let listen = format!("127.0.0.1:{grpc}");
+    let mut args = vec![
+        "serve".to_string(),
+        map.display().to_string(),
+        "--centroids".to_string(),
+        centroids.display().to_string(),
+        "--listen".to_string(),
+        listen,
+    ];
+    if let Some(http) = http {
+        args.extend(["--http".to_string(), format!("127.0.0.1:{http}")]);
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let server = Process::start(&binary("gaitmap-master"), &args, log);
+    wait_for_port(http.unwrap_or(grpc), Duration::from_secs(30));
+    (server, grpc, http)
+}
+
 /// A connection to a listener on loopback `port`. Polling a port nobody listens on yet can
 /// connect a socket to itself (TCP's simultaneous open, when the kernel happens to pick `port`
 /// as the source port): that is no listener, and counts as no connection.

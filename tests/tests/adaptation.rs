@@ -4,12 +4,11 @@
 
 use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::Centroids;
-use gaitmap_e2e::{binary, free_port, scratch, succeeded, wait_for_port, Process};
+use gaitmap_e2e::{binary, scratch, serve_map, succeeded};
 use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::sync::Arc;
-use std::time::Duration;
 
 fn adapt(args: &[&str], stdin: &str) -> Output {
     let mut child = Command::new(binary("gaitmap-adapt"))
@@ -321,22 +320,8 @@ fn adaptation_beats_the_tripod_and_reads_the_map_from_a_master() {
         other => panic!("unknown stop reason {other}: {local}"),
     }
 
-    let port = free_port();
-    let listen = format!("127.0.0.1:{port}");
-    let _server = Process::start(
-        &binary("gaitmap-master"),
-        &[
-            "serve",
-            map.to_str().unwrap(),
-            "--centroids",
-            centroids.to_str().unwrap(),
-            "--listen",
-            &listen,
-        ],
-        &dir.join("serve.log"),
-    );
-    wait_for_port(port, Duration::from_secs(30));
-    let url = format!("http://{listen}");
+    let (_server, port, _) = serve_map(&map, &centroids, false, &dir.join("serve.log"));
+    let url = format!("http://127.0.0.1:{port}");
     let mut args = session.to_vec();
     args.extend(["--master", &url]);
     let remote = json(&adapt(&args, ""));

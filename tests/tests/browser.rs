@@ -7,7 +7,8 @@
 //! `cargo test --workspace --release --test browser -- --ignored`.
 
 use gaitmap_e2e::{
-    binary, free_port, http_get, http_get_with, scratch, succeeded, wait_for_port, Process,
+    binary, free_port, http_get, http_get_with, scratch, serve_map, succeeded, wait_for_port,
+    Process,
 };
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -283,25 +284,10 @@ fn a_replay_of_the_tripod_has_every_link_and_step_and_moves() {
     );
 }
 
-/// Serves `map` (with `centroids`) with the page on a free port; the server and its HTTP port.
+/// Serves `map` (with `centroids`) with the page; the server and its HTTP port.
 fn served(dir: &Path, name: &str, map: &Path, centroids: &Path) -> (Process, u16) {
-    let (grpc, http) = (free_port(), free_port());
-    let server = Process::start(
-        &binary("gaitmap-master"),
-        &[
-            "serve",
-            map.to_str().unwrap(),
-            "--centroids",
-            centroids.to_str().unwrap(),
-            "--listen",
-            &format!("127.0.0.1:{grpc}"),
-            "--http",
-            &format!("127.0.0.1:{http}"),
-        ],
-        &dir.join(format!("{name}.log")),
-    );
-    wait_for_port(http, Duration::from_secs(30));
-    (server, http)
+    let (server, _, http) = serve_map(map, centroids, true, &dir.join(format!("{name}.log")));
+    (server, http.expect("the page was asked for"))
 }
 
 #[test]
