@@ -10,7 +10,7 @@ mod fidelity;
 pub mod fingerprint;
 mod hulls;
 #[cfg(test)]
-mod offspring_fidelity;
+mod outcome_fidelity;
 mod parts;
 pub mod reference;
 mod settings;
