@@ -16,11 +16,12 @@ Standard library only.
 """
 
 import argparse
-import json
 import os
 import statistics
 import sys
 
+import paper_maps
+import progress
 from markers import check_between, write_between
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -39,20 +40,6 @@ BUSY_AT_240 = 0.932
 PRESETS = [("quick", 200, 10_000), ("paper-20k", 20_000, 40_001_430), ("paper-40k", 40_000, 40_001_430)]
 
 
-def records(path):
-    """A progress.jsonl's records; a torn last line (a crash's) is left out, as the master does."""
-    with open(path, encoding="utf-8") as f:
-        text = f.read()
-    whole = text[: text.rfind("\n") + 1]
-    out = []
-    for n, line in enumerate(whole.splitlines(), 1):
-        try:
-            out.append(json.loads(line))
-        except json.JSONDecodeError as e:
-            sys.exit(f"line {n} of {path} is not a progress record: {e}")
-    return out
-
-
 def quiet(record):
     load = record.get("load_average")
     return load is not None and load <= record["local_workers"] + 0.5
@@ -67,24 +54,11 @@ RANDOM_FROM = "paper-20k-random.progress.jsonl"
 QUICK_FROM = "quick-seed1.progress.jsonl"
 
 
-def pairs(recs):
-    """Consecutive records of one session with in-process workers only."""
-    for a, b in zip(recs, recs[1:]):
-        if a["session_started"] == b["session_started"] and b["workers"] == b["local_workers"]:
-            yield a, b
-
-
 def price(recs, offspring):
     """Core-seconds per evaluation over the record pairs of `recs` in the phase asked for (for
     offspring, on a quiet machine), and the evaluations it covers."""
-    cpu = evaluations = 0.0
-    for a, b in pairs(recs):
-        if (not a["random_phase"]) != offspring or (not b["random_phase"]) != offspring:
-            continue
-        if offspring and not (quiet(a) and quiet(b)):
-            continue
-        cpu += b["process_cpu_seconds"] - a["process_cpu_seconds"]
-        evaluations += b["evaluations"] - a["evaluations"]
+    keep = (lambda a, b: quiet(a) and quiet(b)) if offspring else (lambda a, b: True)
+    cpu, evaluations = progress.core_seconds(recs, offspring, keep)
     if evaluations == 0:
         kind = "offspring on a quiet machine" if offspring else "random genomes"
         sys.exit(f"the measurements in {COSTS} hold no stretch of {kind}")
@@ -101,24 +75,16 @@ def whole_run(recs):
     return (last["process_cpu_seconds"] - first["process_cpu_seconds"]) * last["evaluations"] / span
 
 
-def random_phase_end(niches, log_lines):
-    """The evaluations of the first log line with more than 1 % of the niches filled."""
-    for evaluations, filled in log_lines:
-        if filled > 0.01 * niches:
-            return evaluations
-    return None
-
-
 def paper_random_phase(name, niches):
     """Where the random phase of a paper preset ends: the median of the committed Part A maps."""
     found = []
     for d in sorted(os.listdir(PAPER_MAPS)):
         log = os.path.join(PAPER_MAPS, d, "log.dat")
         if d.startswith(name + "-seed") and os.path.exists(log):
-            with open(log) as f:
-                lines = [(int(l.split()[0]), int(l.split()[1])) for l in f if l.strip()]
-            found.append(random_phase_end(niches, lines))
-    found = [e for e in found if e is not None]
+            rows = paper_maps.read_log(log)
+            end = paper_maps.random_phase_end(rows, niches)
+            if end is not None:
+                found.append(rows[end][0])
     if not found:
         sys.exit(f"no committed map in {PAPER_MAPS} says where the random phase of {name} ends")
     return int(statistics.median(found)), len(found)
@@ -136,7 +102,7 @@ def load(name):
     path = os.path.join(COSTS, name)
     if not os.path.exists(path):
         sys.exit(f"{path} is missing: the cost table is computed from it")
-    return records(path)
+    return progress.read_jsonl(path)
 
 
 def offspring_price():

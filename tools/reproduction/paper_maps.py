@@ -21,12 +21,12 @@ import contextlib
 import gzip
 import io
 import json
-import math
 import os
 import shutil
 import statistics
 import sys
 
+import stats
 from markers import check_between, write_between
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -83,43 +83,51 @@ def after_batches(rows, niches, batches):
     return rows[end + batches]
 
 
-def verdict(value, values, digits):
-    """"inside" the range of `values`, or by how much outside it."""
-    low, high = min(values), max(values)
-    if low <= value <= high:
-        return "inside"
-    margin = value - (high if value > high else low)
-    text = f"{margin:+,.{digits}f}" if round(margin, digits) else f"{margin:+.1e}"
-    return f"{text} outside"
+def verdict(value, values):
+    """"inside" the range of `values`, "above" or "below" it."""
+    return "above" if value > max(values) else "below" if value < min(values) else "inside"
 
 
-def cell(value, values, digits):
-    if value is None:
-        return "-"
-    # One digit more for a margin, so a near miss does not read as 0.
-    return f"{value:,.{digits}f} ({verdict(value, values, digits + (digits > 0))})"
+def measures(niches):
+    """(name, pick) of every comparison point: `pick(rows)` gives a log's figure there, or None."""
+    found = []
+    columns = [(1, "filled niches"), (2, "max m/s"), (3, "mean m/s")]
+
+    def column_of(pick_row, column):
+        return lambda rows: (lambda r: r[column] if r else None)(pick_row(rows))
+
+    found.append(("random phase ends (evaluations)",
+                  lambda rows: (lambda i: rows[i][0] if i is not None else None)(random_phase_end(rows, niches))))
+    for evaluations in AT_EVALUATIONS[niches]:
+        for column, label in columns:
+            found.append((f"at {evaluations:,} evaluations: {label}",
+                          column_of(lambda rows, e=evaluations: at_evaluations(rows, e), column)))
+    for batches in AFTER_BATCHES:
+        for column, label in columns:
+            name = f"{batches} offspring batch{'' if batches == 1 else 'es'} after the random phase: {label}"
+            found.append((name, column_of(lambda rows, b=batches: after_batches(rows, niches, b), column)))
+    return found
 
 
-def measure_rows(name, pick_row, paper, ours, columns, table_cells=None):
-    """Table lines for one comparison point: each column (filled, max, mean) of the row that
-    `pick_row` picks from each log; each map's cells are also added to `table_cells` (a list
-    per map, in the order of `ours`)."""
-    lines = []
-    for column, label, digits in columns:
-        values = [r[column] for r in (pick_row(rows) for rows in paper) if r and r[column] is not None]
-        if not values:
-            continue
-        cells = []
-        for i, rows in enumerate(ours):
-            r = pick_row(rows)
-            cells.append(cell(r[column] if r else None, values, digits))
-            if table_cells is not None and r:
-                table_cells[i].append(cells[-1])
-        lo, hi = min(values), max(values)
-        fmt = (lambda v: f"{v:,.0f}") if digits == 0 else (lambda v: f"{v:.{digits}f}")
-        lines.append(f"| {name}: {label} | {fmt(statistics.median(values))} [{fmt(lo)}-{fmt(hi)}] | "
-                     + " | ".join(cells) + " |")
-    return lines
+def comparison(name, paper, ours):
+    """One measure's comparison: the paper's and our values, where ours fall among the paper's,
+    how many fall outside its range (and which way), and the two two-sample tests."""
+    welch_p = stats.welch(ours, paper)[2]
+    mw_p = stats.mann_whitney(ours, paper)[1] if ours else None
+    verdicts = [verdict(v, paper) for v in ours]
+    return {"name": name, "paper": paper, "ours": ours, "verdicts": verdicts,
+            "percentiles": [stats.percentile(v, paper) for v in ours],
+            "expected_outside": len(ours) * stats.outside_chance(len(paper)),
+            "welch": welch_p, "mann_whitney": mw_p}
+
+
+def spread(values, digits):
+    fmt = (lambda v: f"{v:,.0f}") if digits == 0 else (lambda v: f"{v:.{digits}f}")
+    return f"{fmt(statistics.median(values))} [{fmt(min(values))}-{fmt(max(values))}]"
+
+
+def fmt_p(p):
+    return "-" if p is None else f"{p:.2g}" if p >= 0.001 else f"{p:.1e}"
 
 
 # The lines between which `report --into` writes the tables.
@@ -143,13 +151,10 @@ def report(args):
         tables(args)
 
 
-def tables(args):
-    """Prints Part A's tables (and writes its figures) from the committed data."""
-    data = args.data
-    paper = read_paper_logs(os.path.join(data, "paper_logs.tsv"))
-    maps = sorted(d for d in os.listdir(data) if os.path.exists(os.path.join(data, d, "map.json")))
+def load_maps(data):
+    """{niches: [map.json of each committed map, with its log rows, sessions and name]}."""
     by_size = {}
-    for name in maps:
+    for name in sorted(d for d in os.listdir(data) if os.path.exists(os.path.join(data, d, "map.json"))):
         with open(os.path.join(data, name, "map.json")) as f:
             meta = json.load(f)
         meta["rows"] = read_log(os.path.join(data, name, "log.dat"))
@@ -157,36 +162,60 @@ def tables(args):
             meta["sessions"] = [line.rstrip("\n") for line in f if line.strip() and not line.startswith("#")]
         meta["name"] = name
         by_size.setdefault(meta["niches"], []).append(meta)
-    columns = [(1, "filled niches", 0), (2, "max m/s", 3), (3, "mean m/s", 3)]
-    for niches, ours in sorted(by_size.items()):
+    for ours in by_size.values():
+        ours.sort(key=lambda m: m["seed"])
+    return by_size
+
+
+def tables(args):
+    """Prints Part A's tables (and writes its figures) from the committed data."""
+    paper = read_paper_logs(os.path.join(args.data, "paper_logs.tsv"))
+    for niches, ours in sorted(load_maps(args.data).items()):
         logs = list(paper[niches].values())
-        print(f"\n### {niches:,} niches: {len(ours)} gaitmap maps beside the paper's {len(logs)} logs\n")
-        print("| measure | the paper: median [range] | " + " | ".join(m["name"] for m in ours) + " |")
-        print("|---|---|" + "---|" * len(ours))
-        ends = [r[random_phase_end(r, niches)][0] for r in logs]
-        ours_rows = [m["rows"] for m in ours]
-        table_cells = {m["name"]: [] for m in ours}
-        end_cells = [cell(m["rows"][random_phase_end(m["rows"], niches)][0], ends, 0) for m in ours]
-        for m, c in zip(ours, end_cells):
-            table_cells[m["name"]].append(c)
-        print(f"| random phase ends (evaluations) | {statistics.median(ends):,.0f} [{min(ends):,}-{max(ends):,}] | "
-              + " | ".join(end_cells) + " |")
-        for evaluations in AT_EVALUATIONS[niches]:
-            pick = lambda rows, e=evaluations: at_evaluations(rows, e)
-            for line in measure_rows(f"at {evaluations:,} evaluations", pick, logs, ours_rows, columns,
-                                     [table_cells[m["name"]] for m in ours]):
-                print(line)
-        for batches in AFTER_BATCHES:
-            pick = lambda rows, b=batches: after_batches(rows, niches, b)
-            name = f"{batches} offspring batch{'' if batches == 1 else 'es'} after the random phase"
-            for line in measure_rows(name, pick, logs, ours_rows, columns,
-                                     [table_cells[m["name"]] for m in ours]):
-                print(line)
-        print()
+        rows = []
+        for name, pick in measures(niches):
+            theirs = [v for v in map(pick, logs) if v is not None]
+            mine = [v for v in (pick(m["rows"]) for m in ours) if v is not None]
+            if theirs:
+                rows.append(comparison(name, theirs, mine))
+        for row, adjusted in zip(rows, stats.holm([r["welch"] for r in rows])):
+            row["welch_holm"] = adjusted
+        seeds = ", ".join(str(m["seed"]) for m in ours)
+        print(f"\n### {niches:,} niches: {len(ours)} gaitmap maps (seeds {seeds}) beside the paper's "
+              f"{len(logs)} logs\n")
+        print("| measure | the paper: median [range] | gaitmap: median [range] | gaitmap's percentiles "
+              "among the paper's logs | outside the paper's range: seen (by chance) | Welch p (Holm) "
+              "| Mann-Whitney p (exact) |")
+        print("|---|---|---|---|---|---|---|")
+        for r in rows:
+            digits = 3 if "m/s" in r["name"] else 0
+            above, below = r["verdicts"].count("above"), r["verdicts"].count("below")
+            seen = above + below
+            way = "" if not seen else f", {above} above" if not below else f", {below} below" if not above \
+                else f", {above} above, {below} below"
+            print(f"| {r['name']} | {spread(r['paper'], digits)} ({len(r['paper'])}) | "
+                  f"{spread(r['ours'], digits)} ({len(r['ours'])}) | "
+                  f"{', '.join(f'{q:.0f}' for q in r['percentiles'])} | "
+                  f"{seen}{way} ({r['expected_outside']:.2f}) | {fmt_p(r['welch'])} ({fmt_p(r['welch_holm'])}) | "
+                  f"{fmt_p(r['mann_whitney'])} |")
+        figures = sum(len(r["ours"]) for r in rows)
+        expected = sum(r["expected_outside"] for r in rows)
+        above = sum(r["verdicts"].count("above") for r in rows)
+        below = sum(r["verdicts"].count("below") for r in rows)
+        percentiles = [q for r in rows for q in r["percentiles"]]
+        survivors = [r["name"] for r in rows if r["welch_holm"] is not None and r["welch_holm"] < 0.05]
+        print(f"\n* Outside the paper's range: {above + below} of {figures} figures ({above} above, "
+              f"{below} below; a sign test of the lean p = {fmt_p(stats.binomial_two_sided(above, above + below))}); "
+              f"an identical process would put {expected:.1f} outside by chance (2/(n+1) a figure with n logs). "
+              f"Median percentile of all figures: {statistics.median(percentiles):.0f}.")
+        print(f"* Welch p below 0.05 after Holm's correction over the {len(rows)} measures: "
+              + (", ".join(survivors) if survivors else "none") + ".")
         for m in ours:
-            cells = table_cells[m["name"]]
-            inside = sum(c.endswith("(inside)") for c in cells)
-            print(f"* {m['name']}: {inside} of {len(cells)} figures inside the paper's range; "
+            picked = [(name, pick(m["rows"])) for name, pick in measures(niches)]
+            inside = sum(verdict(v, r["paper"]) == "inside"
+                         for (name, v), r in zip(picked, rows) if v is not None)
+            count = sum(v is not None for _, v in picked)
+            print(f"* {m['name']}: {inside} of {count} figures inside the paper's range; "
                   f"built by commit {m['commit']}; {m['rows'][-1][0]:,} evaluations in "
                   f"{m['wall_seconds']:,.0f} s on {m['cores']} cores; {offspring_cost(m, niches)}")
         if args.figures:
@@ -213,41 +242,53 @@ def offspring_cost(meta, niches):
 
 
 def figure(path, niches, logs, ours):
-    """Three panels: filled niches against evaluations (log scale, the random phase shows),
-    filled niches against offspring batches after the random phase, and the best gait against
-    evaluations; the paper's range as a grey band, its median as a black line, each gaitmap
+    """Four panels: filled niches against evaluations and against offspring batches after the
+    random phase, each as the difference from the paper's median at that point (so that a
+    difference of 1 % shows), and the archive's best and mean speed against evaluations; the
+    range of all the paper's logs as a grey band, their median as a black line, each gaitmap
     map as a coloured line."""
     end = max(m["rows"][-1][0] for m in ours)
     batches = max(len(m["rows"]) - random_phase_end(m["rows"], niches) - 1 for m in ours)
 
-    def by_evaluations(column):
-        return lambda rows: [(r[0], r[column]) for r in rows if r[0] <= end and r[column] is not None]
+    def by_evaluations(column, first=0):
+        return lambda rows: [(r[0], r[column]) for r in rows
+                             if first <= r[0] <= end and r[column] is not None]
+
+    def in_random_phase(rows):
+        return [(r[0], r[1]) for r in rows[:random_phase_end(rows, niches) + 1]]
 
     def after_phase(rows):
         start = random_phase_end(rows, niches)
         return [(b, rows[start + b][1]) for b in range(batches + 1) if start + b < len(rows)]
 
-    panels = [("filled niches", by_evaluations(1), "evaluations", True),
-              ("filled niches", after_phase, "offspring batches after the random phase", False),
-              ("best gait, m/s", by_evaluations(2), "evaluations", False)]
+    panels = [("random phase: niches minus the paper's median", in_random_phase, "evaluations", True),
+              ("niches minus the paper's median", after_phase,
+               "offspring batches after the random phase", True),
+              ("best gait, m/s", by_evaluations(2), "evaluations", False),
+              ("archive's mean speed, m/s (from batch 10)", by_evaluations(3, 10 * BATCH), "evaluations", False)]
     width, height, left, pad = 400, 300, 58, 40
-    colours = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"]
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{len(panels) * width}" height="{height}" '
+    colours = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+               "#17becf", "#bcbd22", "#7f7f7f"]
+    legend = [f"the paper's {len(logs)} logs: range (grey), median (black)"] + [m["name"] for m in ours]
+    legend_rows = 1 + (len(ours) + 5) // 6
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{len(panels) * width}" height="{height + 14 * legend_rows + 6}" '
              f'font-family="sans-serif" font-size="12">', '<rect width="100%" height="100%" fill="white"/>']
-    for p, (label, series, xlabel, log_scale) in enumerate(panels):
+    for p, (label, series, xlabel, from_median) in enumerate(panels):
         x0 = p * width
         paper_at = {}
         for rows in logs:
             for x, y in series(rows):
                 paper_at.setdefault(x, []).append(y)
-        ours_series = [series(m["rows"]) for m in ours]
+        middle = {x: statistics.median(v) if from_median else 0.0 for x, v in paper_at.items()}
+        shown = lambda line: [(x, y - middle[x]) for x, y in line if x in middle]
+        ours_series = [shown(series(m["rows"])) for m in ours]
+        paper_at = {x: [y - middle[x] for y in v] for x, v in paper_at.items()}
         xs = sorted(paper_at)
         ys = [y for v in paper_at.values() for y in v] + [y for line in ours_series for _, y in line]
-        low, high = (max(1, min(ys)), max(ys)) if log_scale else (min(0.0, min(ys)), max(ys))
-        scale = (lambda v: math.log10(max(v, low))) if log_scale else (lambda v: v)
-        right = max(xs[-1], max(line[-1][0] for line in ours_series))
+        low, high = min(ys), max(ys)
+        right = max(xs[-1], max(line[-1][0] for line in ours_series if line))
         sx = lambda x: x0 + left + (width - left - 15) * x / right
-        sy = lambda v: height - pad - (height - 2 * pad) * (scale(v) - scale(low)) / (scale(high) - scale(low))
+        sy = lambda v: height - pad - (height - 2 * pad) * (v - low) / (high - low)
         band = [f"{sx(x):.1f},{sy(max(paper_at[x])):.1f}" for x in xs]
         band += [f"{sx(x):.1f},{sy(min(paper_at[x])):.1f}" for x in reversed(xs)]
         parts.append(f'<polygon points="{" ".join(band)}" fill="#bbbbbb" opacity="0.6"/>')
@@ -262,15 +303,14 @@ def figure(path, niches, logs, ours):
             x = right * k / 4
             text = f"{x / 1e6:.2f} M" if xlabel == "evaluations" else f"{x:.0f}"
             parts.append(f'<text x="{sx(x):.1f}" y="{height - pad + 15}" text-anchor="middle">{text}</text>')
-            v = 10 ** (scale(low) + (scale(high) - scale(low)) * k / 4) if log_scale else low + (high - low) * k / 4
-            text = f"{v:,.0f}" if log_scale or label == "filled niches" else f"{v:.3f}"
+            v = low + (high - low) * k / 4
+            text = f"{v:+,.0f}" if from_median else f"{v:.3f}"
             parts.append(f'<text x="{sx(0) - 4:.1f}" y="{sy(v) + 4:.1f}" text-anchor="end">{text}</text>')
-        scale_note = " (log scale)" if log_scale else ""
-        parts.append(f'<text x="{x0 + width / 2}" y="18" text-anchor="middle">{niches:,} niches: {label}{scale_note}</text>')
+        parts.append(f'<text x="{x0 + width / 2}" y="18" text-anchor="middle">{niches:,} niches: {label}</text>')
         parts.append(f'<text x="{x0 + width / 2}" y="{height - 8}" text-anchor="middle">{xlabel}</text>')
-    legend = ["the paper's logs: range (grey), median (black)"] + [m["name"] for m in ours]
     for i, (text, colour) in enumerate(zip(legend, ["black"] + colours)):
-        parts.append(f'<text x="{width + left + 8}" y="{40 + 14 * i}" fill="{colour}">{text}</text>')
+        column, row = (0, 0) if i == 0 else ((i - 1) % 6, 1 + (i - 1) // 6)
+        parts.append(f'<text x="{left + 8 + 200 * column}" y="{height + 6 + 14 * row}" fill="{colour}">{text}</text>')
     parts.append("</svg>")
     tmp = path + ".tmp"
     with open(tmp, "w") as f:

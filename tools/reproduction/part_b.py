@@ -3,7 +3,7 @@
 longer than a session, so every finished map and every adaptation record is committed as it
 comes, and any later session (or reader) rebuilds the experiment directory from them.
 
-    python3 tools/reproduction/part_b.py collect EXP --commit C [--steps LOG] [--into DIR]
+    python3 tools/reproduction/part_b.py collect EXP --commit C [--into DIR]
     python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
     python3 tools/reproduction/part_b.py report [EXP] [--from DIR] [--bin DIR] [--figures OUT]
         [--into REPRODUCTION.md]
@@ -11,10 +11,8 @@ comes, and any later session (or reader) rebuilds the experiment directory from 
 
 `collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
 `adapt` leave) every finished map (one with summary.json): config.toml, log.dat, summary.json,
-the final archive (gzipped) and map.json (the commit whose binaries built it and, from the
-log of `gaitmap-experiments maps` given with --steps, the sessions that built it: when each
-started, its wall seconds and the evaluations it took the map from and to); and the
-adaptation records of each M-BOA preset. Checkpoints and centroids are not copied: the config
+the final archive (gzipped), its progress.jsonl (what each generation cost) and map.json (the
+commit whose binaries built it); and the adaptation records of each M-BOA preset. Checkpoints and centroids are not copied: the config
 regenerates the centroids. `restore` writes that data back as an experiment directory (the
 archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gaitmap-experiments
 adapt`, `stats` and `figures` and `report.py` run on it as on the original. Default DIR:
@@ -22,26 +20,28 @@ reproduction-data/adaptation. `report` restores into EXP (default target/part-b;
 there are kept), runs `gaitmap-experiments quality` and `stats` on it and prints Part B's
 tables (report.py's, with the cost from the committed sessions), and with --figures copies the
 PNGs of `gaitmap-experiments figures` to OUT, and with --into writes the tables into that file
-between its two marker lines instead of printing them; `check` fails unless every
-line of that report is in the given file. Standard library only.
+between its two marker lines instead of printing them; `check` fails unless the block between
+those markers in the given file is exactly that report. Standard library only.
 """
 
 import argparse
 import gzip
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
-from datetime import datetime
+from pathlib import Path
 
+import progress
+import report as tables
 from markers import check_between, write_between
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 DATA = os.path.join(ROOT, "reproduction-data", "adaptation")
 MAP_FILES = ["config.toml", "log.dat", "summary.json"]
+PROGRESS = "progress.jsonl"
 RECORDS = ["adaptation/records.jsonl", "adaptation-cully2015/records.jsonl"]
 
 
@@ -75,38 +75,6 @@ def copy_records(src_root, dst_root):
                 print(f"{records}: {sum(1 for _ in f)} cases", file=sys.stderr)
 
 
-def parse_time(text):
-    return datetime.strptime(text[:19], "%Y-%m-%dT%H:%M:%S")
-
-
-def sessions(steps, run):
-    """The sessions that built the map in directory `run`, from the experiment's log: when each
-    started, and the seconds and evaluations from its first progress line to its last (a
-    progress line comes about every 10 s; the random phase's cheap evaluations are mostly
-    before the first)."""
-    running = re.compile(r"^(\S+)\s+INFO .*map build running dir=(\S+) ")
-    progress = re.compile(r"^(\S+)\s+INFO .*run::progress: generation evaluations=(\d+) ")
-    found, current, first_time = [], None, None
-    with open(steps) as f:
-        for line in f:
-            m = running.match(line)
-            if m:
-                current = None
-                if os.path.normpath(m.group(2)) == os.path.normpath(run):
-                    current = {"start": m.group(1)[:19], "seconds": 0.0, "evaluations": None}
-                    found.append(current)
-                    first_time = None
-                continue
-            m = progress.match(line)
-            if m and current is not None:
-                n, at = int(m.group(2)), parse_time(m.group(1))
-                if first_time is None:
-                    first_time, current["evaluations"] = at, [n, n]
-                current["evaluations"][1] = n
-                current["seconds"] = (at - first_time).total_seconds()
-    return [s for s in found if s["evaluations"]]
-
-
 def collect(args):
     maps = os.path.join(args.exp, "maps")
     collected = 0
@@ -134,9 +102,11 @@ def collect(args):
             with open(meta_path) as f:
                 commit = json.load(f)["commit"]
         meta = {"commit": commit, "archive": archive + ".gz", "cores": args.cores}
-        if args.steps:
-            meta["sessions"] = sessions(args.steps, run)
+        if os.path.exists(os.path.join(run, PROGRESS)):
+            shutil.copyfile(os.path.join(run, PROGRESS), os.path.join(out, PROGRESS))
         elif os.path.exists(meta_path):
+            # A map built before progress.jsonl existed keeps the sessions an earlier collect
+            # recorded for it.
             with open(meta_path) as f:
                 meta["sessions"] = json.load(f).get("sessions", [])
         with open(meta_path, "w") as f:
@@ -173,25 +143,38 @@ def restore(args):
     copy_records(args.source, args.exp)
 
 
+def map_cost(directory):
+    """(sessions, evaluations timed, seconds, core-seconds) of one collected map: from its
+    progress.jsonl (the offspring in sessions with in-process workers), or for a map built before
+    that file existed, from the sessions its map.json records."""
+    with open(os.path.join(directory, "map.json")) as f:
+        meta = json.load(f)
+    path = os.path.join(directory, PROGRESS)
+    if os.path.exists(path):
+        records = progress.read_jsonl(path)
+        cpu, timed = progress.core_seconds(records, offspring=True)
+        started = {r["session_started"] for r in records}
+        return meta["commit"], len(started), timed, cpu / meta["cores"], cpu
+    timed = sum(s["evaluations"][1] - s["evaluations"][0] for s in meta["sessions"])
+    seconds = sum(s["seconds"] for s in meta["sessions"])
+    return meta["commit"], len(meta["sessions"]), timed, seconds, seconds * meta["cores"]
+
+
 def cost_table(source):
     """Per map: the commit that built it, its sessions, and the core-seconds per evaluation
-    between their first and last progress lines; then the paper's experiment at that price.
-    Returns the lines and the price."""
+    they cost; then where today's price is."""
     out = ["| map | built by | sessions | evaluations timed | seconds | core-s per evaluation |",
            "|---|---|---|---|---|---|"]
     core_seconds = evaluations = 0.0
     maps = os.path.join(source, "maps")
     for name in sorted(os.listdir(maps), key=lambda n: (int(n.split("-")[0]), n)):
-        with open(os.path.join(maps, name, "map.json")) as f:
-            meta = json.load(f)
-        timed = sum(s["evaluations"][1] - s["evaluations"][0] for s in meta["sessions"])
-        seconds = sum(s["seconds"] for s in meta["sessions"])
+        commit, sessions, timed, seconds, cpu = map_cost(os.path.join(maps, name))
         if not timed:
             continue
-        core_seconds += seconds * meta["cores"]
+        core_seconds += cpu
         evaluations += timed
-        out.append(f"| {name} | {meta['commit']} | {len(meta['sessions'])} | {timed:,} | "
-                   f"{seconds:,.0f} | {seconds * meta['cores'] / timed:.3f} |")
+        out.append(f"| {name} | {commit} | {sessions} | {timed:,.0f} | "
+                   f"{seconds:,.0f} | {cpu / timed:.3f} |")
     per = core_seconds / evaluations
     out.append(f"| all | | | {evaluations:,.0f} | | {per:.3f} |")
     out += ["", "These are the wall times of builds before the same-bits rapier patch, on cores "
@@ -240,9 +223,6 @@ def report_text(args):
             if name.endswith(".png"):
                 shutil.copyfile(os.path.join(made, name), os.path.join(args.figures, name))
                 print(f"{args.figures}/{name}", file=sys.stderr)
-    sys.path.insert(0, HERE)
-    import report as tables
-    from pathlib import Path
     exp = Path(args.exp)
     small, large = tables.two_sizes(exp)
     lines, presets = tables.claim_tables(exp, small, large)
@@ -283,7 +263,6 @@ def main():
     c.add_argument("exp")
     c.add_argument("--commit", required=True, help="the commit whose binaries built the new maps")
     c.add_argument("--cores", type=int, default=os.cpu_count())
-    c.add_argument("--steps", help="the log of gaitmap-experiments maps, for the sessions' times")
     c.add_argument("--into", default=DATA)
     r = sub.add_parser("restore", help="rebuild an experiment directory from the data folder")
     r.add_argument("exp")

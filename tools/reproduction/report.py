@@ -1,22 +1,29 @@
 #!/usr/bin/env python3
-"""The tables of REPRODUCTION.md, computed from an experiment directory that
-tools/reproduction/run.sh (or the gaitmap-experiments commands) left behind.
+"""The tables of an adaptation experiment: Part B of REPRODUCTION.md (through part_b.py), and
+any experiment directory that tools/reproduction/run.sh or the gaitmap-experiments commands
+left behind.
 
     python3 tools/reproduction/report.py reproduction > tables.md
 
-Reads maps/*/log.dat, maps/*/config.toml, steps.log and progress.log (costs), quality.csv,
-adaptation*/records.jsonl and stats*.csv, and prints Markdown: one table per claim of the paper
-with the paper's published numbers beside ours, then the cost of the run. Standard library only.
+Reads maps/*/log.dat and maps/*/progress.jsonl (costs), quality.csv, adaptation*/records.jsonl
+and stats*.csv, and prints Markdown: the regime the maps ran in, one table per claim of the
+paper with its published numbers beside ours, the spread between maps and the scale that would
+decide what is left open, and the cost of the run. The map is the unit of every comparison
+between the sizes (one value a map, Welch's t-test); the adapted gait is set against the tripod
+case by case (a paired test); the p-values of these tests are Holm-corrected as one family.
+The pooled tests of `gaitmap-experiments stats` (every run a value, as the paper tests) stand
+beside them for comparison with the paper's. Standard library only.
 """
 
 import csv
-import json
 import math
-import re
 import statistics
 import sys
-from datetime import datetime
 from pathlib import Path
+
+import paper_maps
+import progress
+import stats as tests
 
 SCENARIOS = ["S0", "S1", "S2", "S3", "S4"]
 DAMAGED = ["S1", "S2", "S3", "S4"]
@@ -31,18 +38,21 @@ PAPER_TRIALS = {
     "small": {"S1": 2.4, "S2": 2.9, "S3": 9.4, "S4": 23.8},
     "large": {"S1": 2.4, "S2": 3.1, "S3": 8.1, "S4": 18.4},
 }
-PAPER_QUALITY = {
-    "coverage": (0.90, 0.89),
-    "max speed (m/s)": (0.501, 0.445),
-    "global reliability": (0.81, 0.79),
-    "precision": (0.84, 0.81),
-}
 PAPER_P = {
     "adapted vs tripod, S1-S4": "< 4e-23 (both sizes)",
     "speed S1-S3": "< 9e-17 (20k faster)",
     "trials S4": "< 4e-7 (40k fewer)",
     "global performance": "< 3e-18 (20k higher)",
 }
+
+
+# The damage combinations of each scenario (21 in all), for weighting the paper's scenario means
+# by case as ours are weighted.
+COMBINATIONS = {"S1": 6, "S2": 3, "S3": 6, "S4": 6}
+# The paper's budget a map (16,737 batches of 2,390) and its niches a size.
+PAPER_BUDGET = 40_001_430
+PAPER_NICHES = {"small": 20000, "large": 40000}
+PAPER_LOGS = Path(paper_maps.DATA) / "paper_logs.tsv"
 
 
 def mean(values):
@@ -60,22 +70,17 @@ def fmt(value, digits=3):
     return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
 
 
-def fmt_p(p):
-    if p is None or math.isnan(p):
-        return "-"
-    return f"{p:.2g}"
+fmt_p = paper_maps.fmt_p
+
+
+def weighted(scenario_means, scenarios):
+    """A mean over the combinations of `scenarios` from per-scenario means."""
+    n = sum(COMBINATIONS[s] for s in scenarios)
+    return sum(scenario_means[s] * COMBINATIONS[s] for s in scenarios) / n
 
 
 def read_records(path):
-    if not path.exists():
-        return []
-    records = []
-    for line in path.read_text().splitlines():
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:
-            pass  # a line torn by an interruption
-    return records
+    return progress.read_jsonl(path) if path.exists() else []
 
 
 def read_stats(path):
@@ -86,12 +91,13 @@ def read_stats(path):
 
 
 def find_stat(stats, what, scenario, a, b):
+    """A p-value of `gaitmap-experiments stats` (its tests pool every run, as the paper's)."""
     for row in stats:
         if (row["what"], row["scenario"], row["group_a"], row["group_b"]) == (what, scenario, a, b):
             try:
                 return float(row["p"])
             except (TypeError, ValueError):
-                return float("nan")
+                return None
     return None
 
 
@@ -106,13 +112,23 @@ def legs_named(failed):
     return f"leg {legs[0]}" if len(legs) == 1 else f"legs {', '.join(legs[:-1])} and {legs[-1]}"
 
 
-def adapted_s1_s3(records):
-    """Each map's mean adapted speed over the combinations of S1-S3, by map name."""
+def per_map(records, scenarios, value=lambda r: r["speed_m_per_s"]):
+    """Each map's mean of `value` over its adapted runs in `scenarios`, by map name."""
     by = {}
     for r in records:
-        if r["kind"] == "adapted" and r["scenario"] in ("S1", "S2", "S3"):
-            by.setdefault(r["map"], []).append(r["speed_m_per_s"])
+        if r["kind"] == "adapted" and r["scenario"] in scenarios:
+            by.setdefault(r["map"], []).append(value(r))
     return {name: mean(v) for name, v in by.items()}
+
+
+def adapted_s1_s3(records):
+    """Each map's mean adapted speed over the combinations of S1-S3, by map name."""
+    return per_map(records, ("S1", "S2", "S3"))
+
+
+def kept_from_intact(best):
+    """A record's adapted speed over its map's best intact gait."""
+    return lambda r: r["speed_m_per_s"] / best[r["map"]]
 
 
 def read_quality(exp):
@@ -133,20 +149,162 @@ def two_sizes(exp):
     return sizes
 
 
+def by_size(values, rows, size):
+    """The values of the maps of one size, in the quality table's order."""
+    return [values[r["map"]] for r in rows if int(r["size"]) == size and r["map"] in values]
+
+
+# Each quality measure: its value in a quality.csv row, the paper's for its 20k and 40k maps
+# after 40 M evaluations (None where the paper gives none), and the digits to show.
+QUALITY = {
+    "coverage": (lambda r: float(r["coverage"]), (0.90, 0.89), 3),
+    "max speed (m/s)": (best_speed, (0.501, 0.445), 3),
+    "global reliability": (lambda r: float(r["global_reliability"]), (0.81, 0.79), 3),
+    "precision": (lambda r: float(r["precision"]), (0.84, 0.81), 3),
+    "QD-score (m)": (lambda r: float(r["qd_score"]), (None, None), 0),
+}
+
+
+class Family:
+    """The tests of one report, Holm-corrected together: each is added under a key before any
+    table is written, and a table asks for its raw and corrected p."""
+
+    def __init__(self):
+        self.keys, self.raw = [], []
+
+    def add(self, key, p):
+        self.keys.append(key)
+        self.raw.append(p)
+
+    def p(self, key):
+        return self.raw[self.keys.index(key)]
+
+    def holm(self, key):
+        return tests.holm(self.raw)[self.keys.index(key)]
+
+    def cell(self, key):
+        """"p (Holm)" of a test."""
+        return f"{fmt_p(self.p(key))} ({fmt_p(self.holm(key))})"
+
+    def __len__(self):
+        return len(self.raw)
+
+
+def paired_by_case(records, size):
+    """For every damage combination, the mean adapted speed of the size's maps minus the
+    tripod's speed under it."""
+    tripod = {r["failed_legs"]: tripod_speed(r) for r in records if r["kind"] == "tripod"}
+    cases = {}
+    for r in records:
+        if r["kind"] == "adapted" and r["niches"] == size and r["scenario"] in DAMAGED:
+            cases.setdefault(r["failed_legs"], []).append(r["speed_m_per_s"])
+    return [mean(v) - tripod[legs] for legs, v in sorted(cases.items())]
+
+
+def size_tests(rows, presets, small, large):
+    """Every test of the report, in one Holm family: per preset the adapted speed against the
+    tripod (paired by case, per size), and between the sizes (one value a map, Welch) the
+    adapted speed per scenario and over S1-S3, the speed kept from the intact gait, the trials
+    in S4; then the quality measures."""
+    family = Family()
+    best = {r["map"]: best_speed(r) for r in rows}
+    for preset, records in presets:
+        for size in (small, large):
+            family.add((preset, "tripod", size), tests.paired_t(paired_by_case(records, size))[2])
+        for sc in DAMAGED + ["S1-S3"]:
+            scs = ["S1", "S2", "S3"] if sc == "S1-S3" else [sc]
+            values = per_map(records, scs)
+            family.add((preset, "speed", sc),
+                       tests.welch(by_size(values, rows, small), by_size(values, rows, large))[2])
+        for sc in DAMAGED:
+            values = per_map(records, [sc], kept_from_intact(best))
+            family.add((preset, "kept", sc),
+                       tests.welch(by_size(values, rows, small), by_size(values, rows, large))[2])
+        values = per_map(records, ["S4"], lambda r: r["trials"])
+        family.add((preset, "trials", "S4"),
+                   tests.welch(by_size(values, rows, small), by_size(values, rows, large))[2])
+    for name, (get, _, _) in QUALITY.items():
+        values = {r["map"]: get(r) for r in rows}
+        family.add(("quality", name),
+                   tests.welch(by_size(values, rows, small), by_size(values, rows, large))[2])
+    return family
+
+
+def regime_table(exp, rows, presets, small, large):
+    """The regime the maps ran in beside the paper's: where the random phase ends and what
+    share of the budget it takes, the offspring evaluations a niche, the best intact gait
+    against the intact tripod."""
+    tripod = next((tripod_speed(r) for _, records in presets for r in records
+                   if r["kind"] == "tripod" and r["scenario"] == "S0"), None)
+    out = ["| maps | niches | evaluations a map | the random phase ends (evaluations) | "
+           "its share of the budget | offspring evaluations a niche | best intact gait (m/s) |",
+           "|---|---|---|---|---|---|---|"]
+    below = {}
+    for size in (small, large):
+        ends, budgets, offspring = [], [], []
+        for r in rows:
+            if int(r["size"]) != size:
+                continue
+            log = paper_maps.read_log(exp / "maps" / r["map"] / "log.dat")
+            end = paper_maps.random_phase_end(log, size)
+            budget = log[-1][0]
+            ends.append(log[end][0] if end is not None else budget)
+            budgets.append(budget)
+            offspring.append((budget - ends[-1]) / size)
+        best = [best_speed(r) for r in rows if int(r["size"]) == size]
+        below[size] = (sum(b < tripod for b in best) if tripod else None, len(best))
+        shares = [e / b * 100 for e, b in zip(ends, budgets)]
+        out.append(f"| here, {len(best)} maps | {size:,} | {max(budgets):,} | "
+                   f"{min(ends):,}-{max(ends):,} | {min(shares):.0f}-{max(shares):.0f} % | "
+                   f"{mean(offspring):,.0f} | {min(best):.3f}-{max(best):.3f} |")
+    if PAPER_LOGS.exists():
+        logs = paper_maps.read_paper_logs(PAPER_LOGS)
+        for key, label in (("small", "20k"), ("large", "40k")):
+            niches = PAPER_NICHES[key]
+            ends = [rows_[i][0] for rows_ in logs.get(niches, {}).values()
+                    if (i := paper_maps.random_phase_end(rows_, niches)) is not None]
+            if not ends:
+                continue
+            median = statistics.median(ends)
+            out.append(f"| the paper's {label}, its {len(ends)} published logs | {niches:,} | "
+                       f"{PAPER_BUDGET:,} | {min(ends):,}-{max(ends):,} | "
+                       f"{min(ends) / PAPER_BUDGET * 100:.1f}-{max(ends) / PAPER_BUDGET * 100:.1f} % | "
+                       f"{(PAPER_BUDGET - median) / niches:,.0f} | "
+                       f"{QUALITY['max speed (m/s)'][1][0 if key == 'small' else 1]:.3f} (its mean) |")
+    out.append("")
+    if tripod is not None:
+        counts = "; ".join(f"{size} niches {n} of {m}" for size, (n, m) in below.items())
+        out.append(f"The intact tripod walks {tripod:.3f} m/s. Maps whose best intact gait is "
+                   f"below it: {counts}; the paper's maps are far above it. Offspring evaluations "
+                   f"a niche: the budget after the random phase over the niches (the paper's from "
+                   f"its logs' median random phase).")
+        out.append("")
+    return out
+
+
 def claim_tables(exp, small, large):
-    """The tables of the paper's four claims and the per-map table, from an experiment
-    directory; returns the lines and each M-BOA preset's records."""
-    lines, presets = [], []
+    """The regime, the tables of the paper's four claims, the speed kept from the intact gait
+    and the per-map table, from an experiment directory; returns the lines and each M-BOA
+    preset's records."""
+    rows = read_quality(exp)
+    presets = []
     for preset, suffix in (("mailer2021", ""), ("cully2015", "-cully2015")):
         records = read_records(exp / f"adaptation{suffix}" / "records.jsonl")
         if records:
-            stats = read_stats(exp / f"stats{suffix}.csv")
-            lines += adaptation_tables(records, stats, small, large, preset)
-            presets.append((preset, records))
-    lines += quality_table(exp, read_stats(exp / "stats.csv"), small, large)
+            presets.append((preset, records, read_stats(exp / f"stats{suffix}.csv")))
+    family = size_tests(rows, [(p, r) for p, r, _ in presets], small, large)
+    lines = ["### The regime of these maps\n"]
+    lines += regime_table(exp, rows, [(p, r) for p, r, _ in presets], small, large)
+    lines.append(f"Every p-value in brackets below is Holm's correction over the {len(family)} "
+                 f"tests of this part (the adapted gait against the tripod, and the comparisons "
+                 f"between the sizes, for both presets, and the quality measures).")
+    lines.append("")
+    for preset, records, stats in presets:
+        lines += adaptation_tables(records, stats, family, rows, small, large, preset)
+    lines += quality_table(exp, rows, family, small, large)
     lines.append("### Per map\n")
-    lines += per_map_table(exp, presets)
-    return lines, presets
+    lines += per_map_table(exp, [(p, r) for p, r, _ in presets])
+    return lines, [(p, r) for p, r, _ in presets]
 
 
 def per_map_table(exp, presets):
@@ -181,8 +339,7 @@ def per_map_table(exp, presets):
         best = [best_speed(r) for r in rows if int(r["size"]) == size]
         parts = [f"best intact gait {fmt(sd(best))}"]
         for name, (speeds, _) in zip(names, by_preset):
-            v = [speeds[r["map"]] for r in rows if int(r["size"]) == size and r["map"] in speeds]
-            parts.append(f"S1-S3 adapted {fmt(sd(v))} ({name})")
+            parts.append(f"S1-S3 adapted {fmt(sd(by_size(speeds, rows, size)))} ({name})")
         spreads.append(f"{size} niches {', '.join(parts)}")
     out.append(f"Standard deviation between the maps of a size, m/s: {'; '.join(spreads)}.")
     out.append("")
@@ -190,11 +347,12 @@ def per_map_table(exp, presets):
 
 
 # The paper's differences between its sizes, relative to its larger maps: S1-S3 adapted speed
-# (20k 0.462 against 40k 0.396 m/s) and best speed (0.501 against 0.445).
+# weighted by case as ours is (20k 0.459 against 40k 0.394 m/s) and best speed (0.501 against
+# 0.445).
 PAPER_RELATIVE = {
-    "S1-S3": (sum(PAPER_SPEED["small"][s] for s in ("S1", "S2", "S3"))
-              / sum(PAPER_SPEED["large"][s] for s in ("S1", "S2", "S3")) - 1.0),
-    "best speed": PAPER_QUALITY["max speed (m/s)"][0] / PAPER_QUALITY["max speed (m/s)"][1] - 1.0,
+    "S1-S3": (weighted(PAPER_SPEED["small"], ["S1", "S2", "S3"])
+              / weighted(PAPER_SPEED["large"], ["S1", "S2", "S3"]) - 1.0),
+    "best speed": QUALITY["max speed (m/s)"][1][0] / QUALITY["max speed (m/s)"][1][1] - 1.0,
 }
 
 
@@ -227,8 +385,7 @@ def deciding_table(exp, presets, small, large):
            "maps a size to find the one seen |", "|---|---|---|---|---|---|---|---|"]
     most = 0
     for label, paper, values in measures:
-        of = [[values[r["map"]] for r in rows if int(r["size"]) == size and r["map"] in values]
-              for size in (small, large)]
+        of = [by_size(values, rows, size) for size in (small, large)]
         spread = math.sqrt((sd(of[0]) ** 2 + sd(of[1]) ** 2) / 2)
         seen = mean(of[0]) - mean(of[1])
         paper_here = PAPER_RELATIVE[paper] * mean(of[1])
@@ -240,14 +397,16 @@ def deciding_table(exp, presets, small, large):
                    f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {paper_here:+.3f} m/s | "
                    f"{needed or '-'} | {beyond(maps_needed(spread, seen)) if known and seen else '-'} |")
     out.append("")
-    out.append("(Differences: the smaller size minus the larger; the paper's relative to its "
-               "40k maps, applied to our larger maps. Two-sided t-test between the sizes at "
-               "p < 0.05 with 80 % power; the sd pooled over the two sizes.)")
+    out.append("(An 80 %-power estimate: the maps a size that a two-sided t-test between the "
+               "sizes, one value a map, at p < 0.05 needs to find the difference 4 times in 5, "
+               "if the spread between maps is what these few maps show (the sd pooled over the "
+               "two sizes). Differences: the smaller size minus the larger; the paper's relative "
+               "to its 40k maps, applied to our larger maps.)")
     out.append("")
     return out, most
 
 
-def adaptation_tables(records, stats, small, large, preset):
+def adaptation_tables(records, stats, family, rows, small, large, preset):
     out = [f"### M-BOA preset {preset}\n"]
     adapted = [r for r in records if r["kind"] == "adapted"]
     tripod = {r["failed_legs"]: r for r in records if r["kind"] == "tripod"}
@@ -289,82 +448,109 @@ def adaptation_tables(records, stats, small, large, preset):
               and r["speed_m_per_s"] <= tripod_speed(tripod[r["failed_legs"]])]
     out.append(f"Not faster: {'; '.join(losses) if losses else 'none'}.")
     out.append("")
-    out.append("| Welch's t-test, S1-S4 pooled | mean adapted | mean tripod | p (ours) | p (paper) |")
-    out.append("|---|---|---|---|---|")
+    out.append("| adapted against the tripod, S1-S4 | mean difference by case (m/s) | "
+               "cases where the size's mean is faster | paired t-test p (Holm) | sign test p | "
+               "Welch p, every run pooled |")
+    out.append("|---|---|---|---|---|---|")
     for size in (small, large):
-        p = find_stat(stats, "speed (m/s)", "S1-S4", f"adapted {size}", "tripod")
-        a = [r["speed_m_per_s"] for r in adapted if r["niches"] == size and r["scenario"] in DAMAGED]
-        t = [tripod_speed(r) for r in tripod.values() if r["scenario"] in DAMAGED]
-        out.append(f"| adapted {size} vs tripod | {fmt(mean(a))} | {fmt(mean(t))} | {fmt_p(p)} | "
-                   f"{PAPER_P['adapted vs tripod, S1-S4']} |")
+        d = paired_by_case(records, size)
+        faster = sum(x > 0 for x in d)
+        pooled = find_stat(stats, "speed (m/s)", "S1-S4", f"adapted {size}", "tripod")
+        out.append(f"| {size} niches | {mean(d):+.3f} | {faster} of {len(d)} | "
+                   f"{family.cell((preset, 'tripod', size))} | "
+                   f"{fmt_p(tests.binomial_two_sided(faster, len(d)))} | {fmt_p(pooled)} |")
+    out.append("")
+    out.append(f"(Paired by damage combination: each case's adapted speed is the mean over the "
+               f"size's maps, against the one tripod walk under that damage. The paper's "
+               f"p {PAPER_P['adapted vs tripod, S1-S4']} is Welch's test over its runs pooled, "
+               f"20 maps x 21 combinations a size: another n and another test, so it shows the "
+               f"direction to compare, not a strength of evidence.)")
     out.append("")
 
-    out.append("**Claim 2: the trials needed grow with the damage** (mean trials; sd in brackets)\n")
+    out.append("**Claim 2: the trials needed grow with the damage** (mean trials over the runs; sd in brackets)\n")
     out.append(f"| scenario | {small} niches | {large} niches | paper 20k | paper 40k | "
-               f"stopped at the trial limit ({small} / {large}) |")
-    out.append("|---|---|---|---|---|---|")
+               f"stopped at the trial limit ({small} / {large}) | stopped on a niche already "
+               f"tried ({small} / {large}) |")
+    out.append("|---|---|---|---|---|---|---|")
+    above = []
     for sc in SCENARIOS:
-        cells, limits = [], []
+        cells, limits, tried, means = [], [], [], []
         for size in (small, large):
-            v = [r["trials"] for r in by.get((size, sc), [])]
+            runs = by.get((size, sc), [])
+            v = [r["trials"] for r in runs]
+            means.append(mean(v))
             cells.append(f"{fmt(mean(v), 1)} ({fmt(sd(v), 1)})")
-            limits.append(str(sum(r["stop"] == "trial-limit" for r in by.get((size, sc), []))))
+            limits.append(str(sum(r["stop"] == "trial-limit" for r in runs)))
+            tried.append(str(sum(r["stop"] == "already-tried" for r in runs)))
         paper = [PAPER_TRIALS[k].get(sc) for k in ("small", "large")]
+        if None not in paper and all(m > p for m, p in zip(means, paper)):
+            above.append(f"{sc} ({means[0]:.2f} and {means[1]:.2f} against {paper[0]} and {paper[1]})")
         out.append(f"| {sc} | {cells[0]} | {cells[1]} | "
                    + " | ".join(fmt(p, 1) if p is not None else "-" for p in paper)
-                   + f" | {' / '.join(limits)} |")
-    p = find_stat(stats, "trials", "S4", str(small), str(large))
+                   + f" | {' / '.join(limits)} | {' / '.join(tried)} |")
+    pooled = find_stat(stats, "trials", "S4", str(small), str(large))
     out.append("")
-    out.append(f"Welch's t-test of trials in S4 between the sizes: p = {fmt_p(p)} "
-               f"(paper: p {PAPER_P['trials S4']}).")
+    out.append(f"Trials in S4 between the sizes, one value a map (its mean over S4's combinations), "
+               f"Welch's t-test: p = {family.cell((preset, 'trials', 'S4'))}; every run pooled: "
+               f"p = {fmt_p(pooled)} (the paper, pooled: p {PAPER_P['trials S4']}). "
+               f"More trials than the paper's at both sizes: {'; '.join(above) if above else 'none'}.")
     out.append("")
 
-    out.append(f"**Claim 3: the smaller map adapts to faster gaits** (mean speed in m/s; p of Welch's "
-               f"t-test between the sizes)\n")
-    out.append(f"| scenario | {small} niches | {large} niches | p | paper 20k | paper 40k |")
-    out.append("|---|---|---|---|---|---|")
+    out.append(f"**Claim 3: the smaller map adapts to faster gaits** (mean speed in m/s over the "
+               f"runs; p of Welch's t-test between the sizes, one value a map, Holm in brackets, "
+               f"and with every run pooled)\n")
+    out.append(f"| scenario | {small} niches | {large} niches | p, one value a map (Holm) | "
+               f"p, every run pooled | paper 20k | paper 40k |")
+    out.append("|---|---|---|---|---|---|---|")
     for sc in DAMAGED + ["S1-S3"]:
         scs = ["S1", "S2", "S3"] if sc == "S1-S3" else [sc]
         a = [r["speed_m_per_s"] for r in adapted if r["niches"] == small and r["scenario"] in scs]
         b = [r["speed_m_per_s"] for r in adapted if r["niches"] == large and r["scenario"] in scs]
-        p = find_stat(stats, "speed (m/s)", sc, str(small), str(large))
-        if sc == "S1-S3":
-            paper = ("-", f"p {PAPER_P['speed S1-S3']}")
-        else:
-            paper = (fmt(PAPER_SPEED["small"][sc]), fmt(PAPER_SPEED["large"][sc]))
-        out.append(f"| {sc} | {fmt(mean(a))} | {fmt(mean(b))} | {fmt_p(p)} | {paper[0]} | {paper[1]} |")
+        pooled = find_stat(stats, "speed (m/s)", sc, str(small), str(large))
+        paper = [weighted(PAPER_SPEED[k], scs) for k in ("small", "large")]
+        out.append(f"| {sc} | {fmt(mean(a))} | {fmt(mean(b))} | {family.cell((preset, 'speed', sc))} | "
+                   f"{fmt_p(pooled)} | {fmt(paper[0])} | {fmt(paper[1])} |")
+    out.append("")
+    out.append(f"(S1-S3: the mean over its 15 combinations, the paper's weighted by case in the "
+               f"same way; its text's 0.462 and 0.396 are the unweighted means of its scenario "
+               f"means. The paper, pooled: p {PAPER_P['speed S1-S3']}.)")
+    out.append("")
+
+    best = {r["map"]: best_speed(r) for r in rows}
+    out.append("**The speed kept from the intact gait** (each run's adapted speed over its map's "
+               "best intact gait, mean over the runs; p of Welch's t-test between the sizes, one "
+               "value a map, Holm in brackets; the paper's: its mean adapted speed over its maps' "
+               "mean best speed)\n")
+    out.append(f"| scenario | {small} niches | {large} niches | p, one value a map (Holm) | paper 20k | paper 40k |")
+    out.append("|---|---|---|---|---|---|")
+    kept = kept_from_intact(best)
+    paper_best = QUALITY["max speed (m/s)"][1]
+    for sc in DAMAGED:
+        cells = [fmt(mean([kept(r) for r in by.get((size, sc), [])]), 2) for size in (small, large)]
+        out.append(f"| {sc} | {cells[0]} | {cells[1]} | {family.cell((preset, 'kept', sc))} | "
+                   f"{PAPER_SPEED['small'][sc] / paper_best[0]:.2f} | "
+                   f"{PAPER_SPEED['large'][sc] / paper_best[1]:.2f} |")
     out.append("")
     return out
 
 
-def quality_table(exp, stats, small, large):
-    rows = read_quality(exp)
-    # name in the table: (its value in quality.csv, the name of its test in stats.csv)
-    cols = {
-        "coverage": (lambda r: float(r["coverage"]), "coverage"),
-        "max speed (m/s)": (best_speed, "global performance"),
-        "global reliability": (lambda r: float(r["global_reliability"]), "global reliability"),
-        "precision": (lambda r: float(r["precision"]), "precision"),
-    }
+def quality_table(exp, rows, family, small, large):
     out = ["**Claim 4: map quality** (mean over the maps of a size; min-max in brackets; p of "
-           "Welch's t-test between the sizes, one value a map; the paper's after 40 M "
-           "evaluations)\n"]
-    out.append(f"| metric | {small} niches | {large} niches | p | paper 20k | paper 40k |")
+           "Welch's t-test between the sizes, one value a map, Holm in brackets; the paper's "
+           "after 40 M evaluations)\n"]
+    out.append(f"| metric | {small} niches | {large} niches | p (Holm) | paper 20k | paper 40k |")
     out.append("|---|---|---|---|---|---|")
-    for name, (get, test) in cols.items():
+    for name, (get, paper, digits) in QUALITY.items():
         cells = []
         for size in (small, large):
             v = [get(r) for r in rows if int(r["size"]) == size]
-            cells.append(f"{fmt(mean(v))} ({fmt(min(v))}-{fmt(max(v))})")
-        p = find_stat(stats, test, "", str(small), str(large))
-        p20, p40 = PAPER_QUALITY[name]
-        out.append(f"| {name} | {cells[0]} | {cells[1]} | {fmt_p(p)} | "
-                   f"{fmt(p20, 2 if name != 'max speed (m/s)' else 3)} | "
-                   f"{fmt(p40, 2 if name != 'max speed (m/s)' else 3)} |")
-    p = find_stat(stats, "global performance", "", str(small), str(large))
+            cells.append(f"{fmt(mean(v), digits)} ({fmt(min(v), digits)}-{fmt(max(v), digits)})")
+        out.append(f"| {name} | {cells[0]} | {cells[1]} | {family.cell(('quality', name))} | "
+                   + " | ".join(f"{p:g}" if p is not None else "-" for p in paper) + " |")
     out.append("")
-    out.append(f"Welch's t-test of global performance between the sizes: p = {fmt_p(p)} "
-               f"(paper: p {PAPER_P['global performance']}).")
+    out.append(f"(The paper's p {PAPER_P['global performance']} for the best speed is over its 20 "
+               f"maps a size. QD-score: the sum of the elites' performances, metres per 5 s; the "
+               f"paper gives none.)")
     out.append("")
     out.append("| map | coverage | max speed (m/s) | reliability | precision | QD-score (m) |")
     out.append("|---|---|---|---|---|---|")
@@ -405,67 +591,38 @@ def progress_table(exp, small, large):
     return out
 
 
-def parse_time(text):
-    return datetime.strptime(text[:19], "%Y-%m-%dT%H:%M:%S")
-
-
 def cost_table(exp):
-    """Per map: evaluations in and after the random phase, and the wall time of the
-    evolution from the master's progress lines."""
-    steps = (exp / "steps.log").read_text().splitlines()
-    progress = re.compile(r"^(\S+)\s+INFO .*run::progress: generation evaluations=(\d+) elites=(\d+)")
-    running = re.compile(r"^(\S+)\s+INFO .*map build running dir=(\S+) niches=(\d+)")
-    maps, current = {}, None
-    for line in steps:
-        m = running.match(line)
-        if m:
-            current = Path(m.group(2)).name
-            maps.setdefault(current, {"start": parse_time(m.group(1)), "points": []})
+    """Per map: the core-seconds its random genomes and its offspring cost, from the CPU time
+    its progress.jsonl records (sessions with in-process workers only); maps without one
+    (built before 2026-12-19) are named and left out."""
+    out = ["| map | evaluations | random genomes timed | core-s each | offspring timed | core-s each |",
+           "|---|---|---|---|---|---|"]
+    total = [0.0, 0.0]
+    missing = []
+    for d in sorted((exp / "maps").iterdir(), key=lambda d: (int(d.name.split("-")[0]), d.name)):
+        path = d / "progress.jsonl"
+        if not path.exists():
+            missing.append(d.name)
             continue
-        m = progress.match(line)
-        if m and current:
-            maps[current]["points"].append((parse_time(m.group(1)), int(m.group(2))))
-    out = ["| map | evaluations | of them in the random phase | random phase (s) | "
-           "evolution (s) | core-s per evolution evaluation |"]
-    out.append("|---|---|---|---|---|---|")
-    total_evo_s = total_evo_evals = 0.0
-    for name in sorted(maps, key=lambda n: (int(n.split("-")[0]), n)):
-        niches = int(name.split("-")[0])
-        log = [line.split() for line in (exp / "maps" / name / "log.dat").read_text().splitlines()]
-        evals = int(log[-1][0])
-        random_end = next((int(l[0]) for l in log if int(l[1]) > niches // 100), evals)
-        info = maps[name]
-        # The first progress line at or after the random phase's end starts the evolution clock.
-        after = [(t, n) for t, n in info["points"] if n >= random_end]
-        if len(after) < 2:
-            continue
-        t0, n0 = after[0]
-        t1, n1 = after[-1]
-        random_s = (t0 - info["start"]).total_seconds()
-        evo_s = (t1 - t0).total_seconds()
-        per = 2 * evo_s / (n1 - n0) if n1 > n0 else float("nan")
-        total_evo_s += evo_s
-        total_evo_evals += n1 - n0
-        out.append(f"| {name} | {evals} | {random_end} | {random_s:.0f} | {evo_s:.0f} | {fmt(per)} |")
-    per_evaluation = 2 * total_evo_s / total_evo_evals
-    # The paper's experiment: 40 maps of 40,001,430 evaluations (16,737 batches of 2,390).
-    paper_evaluations = 40 * 40_001_430
-    core_hours = paper_evaluations * per_evaluation / 3600
-    out.append(f"| all | | | | {total_evo_s:.0f} | {fmt(per_evaluation)} |")
+        records = progress.read_jsonl(path)
+        random_cpu, random_n = progress.core_seconds(records, offspring=False)
+        cpu, n = progress.core_seconds(records, offspring=True)
+        total[0] += cpu
+        total[1] += n
+        each = lambda c, k: fmt(c / k, 4) if k else "-"
+        out.append(f"| {d.name} | {records[-1]['evaluations']:,} | {random_n:,.0f} | "
+                   f"{each(random_cpu, random_n)} | {n:,.0f} | {each(cpu, n)} |")
+    if total[1]:
+        per = total[0] / total[1]
+        out.append(f"| all | | | | {total[1]:,.0f} | {per:.3f} |")
+        out.append("")
+        core_hours = 40 * PAPER_BUDGET * per / 3600
+        out.append(f"At {per:.3f} core-seconds per offspring, the paper's 40 maps of "
+                   f"{PAPER_BUDGET:,} evaluations would need about {core_hours:,.0f} core-hours.")
     out.append("")
-    out.append("(Timed from the master's progress lines, about every 10 s; the evolution clock "
-               "starts at the first line after the random phase. 2 cores.)")
-    out.append("")
-    out.append(f"At {per_evaluation:.3f} core-seconds per evaluation, the paper's 40 maps x "
-               f"40,001,430 evaluations need {core_hours:,.0f} core-hours: "
-               f"{core_hours / 240:,.0f} hours ({core_hours / 240 / 24:.1f} days) on 240 cores.")
-    out.append("")
-    plog = exp / "progress.log"
-    if plog.exists():
-        out.append("Steps of the run (progress.log):\n")
-        out.append("```")
-        out.extend(plog.read_text().splitlines())
-        out.append("```")
+    if missing:
+        out.append(f"No progress.jsonl (built before 2026-12-19), so not timed: {', '.join(missing)}.")
+        out.append("")
     return out
 
 

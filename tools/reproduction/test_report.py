@@ -8,6 +8,56 @@ import unittest
 from pathlib import Path
 
 import report
+import stats
+
+
+class Statistics(unittest.TestCase):
+    @staticmethod
+    def t_tail(t, df, steps=20000):
+        """Two-sided p of a t statistic by Simpson's rule on the t density, independent of the
+        incomplete beta function stats.py uses."""
+        c = math.gamma((df + 1) / 2) / (math.sqrt(df * math.pi) * math.gamma(df / 2))
+        density = lambda x: c * (1 + x * x / df) ** (-(df + 1) / 2)
+        h = abs(t) / steps
+        inner = sum((4 if i % 2 else 2) * density(i * h) for i in range(1, steps))
+        return 1 - 2 * h / 3 * (density(0) + inner + density(abs(t)))
+
+    def test_welch_by_hand(self):
+        # Means 2.5 and 5, variances 5/3 and 5/2: t = -2.5 / sqrt(5/12 + 1/2), df by
+        # Welch-Satterthwaite.
+        t, df, p = stats.welch([1, 2, 3, 4], [3, 4, 5, 6, 7])
+        se2 = [5 / 12, 1 / 2]
+        self.assertAlmostEqual(t, -2.5 / math.sqrt(sum(se2)), places=9)
+        self.assertAlmostEqual(df, sum(se2) ** 2 / (se2[0] ** 2 / 3 + se2[1] ** 2 / 4), places=9)
+        self.assertAlmostEqual(p, self.t_tail(t, df), places=6)
+
+    def test_mann_whitney_is_exact_at_its_floor(self):
+        # Three values beyond all six: 2 of the C(9, 3) = 84 equally likely rank sets.
+        _, p = stats.mann_whitney([1, 2, 3], [4, 5, 6, 7, 8, 9])
+        self.assertAlmostEqual(p, 2 / 84)
+
+    def test_holm_scales_the_smallest_by_the_family_and_keeps_the_order(self):
+        self.assertEqual(stats.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
+        self.assertEqual(stats.holm([0.5, 0.9]), [1.0, 1.0])
+
+    def test_paired_t_by_hand(self):
+        # Mean 2.75, sample variance 35/12 over 4 cases.
+        t, df, p = stats.paired_t([1, 2, 3, 5])
+        self.assertAlmostEqual(t, 2.75 / math.sqrt(35 / 12 / 4), places=9)
+        self.assertEqual(df, 3)
+        self.assertAlmostEqual(p, self.t_tail(t, 3), places=6)
+
+    def test_outside_chance_and_the_sign_test(self):
+        self.assertAlmostEqual(stats.outside_chance(20), 2 / 21)
+        self.assertAlmostEqual(stats.binomial_two_sided(3, 3), 0.25)
+
+
+class PaperFigures(unittest.TestCase):
+    def test_scenario_means_are_weighted_by_their_combinations(self):
+        # The paper's 20k S1-S3 means weighted 6:3:6, as gaitmap's per-case means are.
+        speed = report.weighted(report.PAPER_SPEED["small"], ["S1", "S2", "S3"])
+        self.assertAlmostEqual(speed, (6 * 0.482 + 3 * 0.480 + 6 * 0.425) / 15)
+        self.assertEqual(round(speed, 3), 0.459)
 
 
 class MapsNeeded(unittest.TestCase):
@@ -76,6 +126,47 @@ class Tables(unittest.TestCase):
         # 0.18 - 0.05 = 0.13 m/s is slower than the tripod's 0.15; 200-seed2's 0.16 is faster.
         self.assertIn("| 0 of 1 |", row)
         self.assertIn("| 1 of 1 |", next(l for l in lines if l.startswith("| 200-seed2 |")))
+
+    def test_the_tripod_comparison_pairs_each_case_with_its_own_tripod(self):
+        tripod = [{"kind": "tripod", "map": "", "niches": 0, "scenario": "S1", "failed_legs": legs,
+                   "speed_m_per_s": speed, "trials": 0, "stop": ""}
+                  for legs, speed in (("1", 0.10), ("2", -0.05))]
+        adapted = [{"kind": "adapted", "map": f"100-seed{s}", "niches": 100, "scenario": "S1",
+                    "failed_legs": legs, "speed_m_per_s": speed, "trials": 1, "stop": "found"}
+                   for s, legs, speed in ((1, "1", 0.30), (2, "1", 0.20), (1, "2", 0.12), (2, "2", 0.08))]
+        # Leg 1: the maps' mean 0.25 less 0.10; leg 2: 0.10 less the tripod clipped at 0.
+        differences = report.paired_by_case(tripod + adapted, 100)
+        self.assertEqual(len(differences), 2)
+        self.assertAlmostEqual(differences[0], 0.15)
+        self.assertAlmostEqual(differences[1], 0.10)
+
+    def test_one_family_corrects_every_test_together(self):
+        family = report.Family()
+        for key, p in (("a", 0.01), ("b", 0.04), ("c", 0.03)):
+            family.add(key, p)
+        self.assertEqual(len(family), 3)
+        self.assertEqual(family.p("b"), 0.04)
+        self.assertAlmostEqual(family.holm("a"), 0.03)
+        self.assertAlmostEqual(family.holm("b"), 0.06)
+
+    def test_the_regime_counts_offspring_a_niche_after_the_random_phase(self):
+        # Each 100-niche map: the random phase ends at the first line with more than 1 niche.
+        for name in self.best:
+            size = int(name.split("-")[0])
+            (self.exp / "maps" / name).mkdir(parents=True)
+            with (self.exp / "maps" / name / "log.dat").open("w") as f:
+                f.write(f"1000 1 0.1 0.1\n2000 {size // 100 + 1} 0.1 0.1\n10000 {size // 2} 0.2 0.1\n")
+        tripod = [{"kind": "tripod", "map": "", "niches": 0, "scenario": "S0", "failed_legs": "",
+                   "speed_m_per_s": 0.21, "trials": 0, "stop": ""}]
+        rows = report.read_quality(self.exp)
+        lines = report.regime_table(self.exp, rows, [("mailer2021", tripod)], 100, 200)
+        row = next(line for line in lines if line.startswith("| here, 3 maps | 100 |"))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        self.assertEqual(cells[3], "2,000-2,000")
+        self.assertEqual(cells[4], "20-20 %")
+        self.assertEqual(cells[5], "80")
+        # Best intact gaits 0.18, 0.21, 0.21 at 200 niches: one below the tripod's 0.21.
+        self.assertIn("200 niches 1 of 3", lines[-2])
 
     def test_failed_legs_are_named(self):
         self.assertEqual(report.legs_named("1"), "leg 1")
