@@ -4,7 +4,7 @@
 PyBullet collides a URDF's STL meshes as their convex hulls, so the reference's map-building
 collision rule (any contact ends the walk) sees those hulls, not the meshes' bounding boxes.
 gaitmap checks that rule against the same hulls; this script derives them from the meshes in
-../shared/seed_robot (each link's frame, metres), rounded to 1 um.
+tools/reference/paper-robot (see paper_robot.py; each link's frame, metres), rounded to 1 um.
 
     python3 tools/reference/collision_hulls.py            # rewrites common/robot/hulls.txt
 
@@ -18,9 +18,10 @@ import struct
 import numpy as np
 from scipy.spatial import ConvexHull
 
+import paper_robot
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-SEED_ROBOT = os.path.normpath(os.path.join(ROOT, "..", "shared", "seed_robot"))
 LINKS = ("base", "coxa", "femur", "tibia")
 
 
@@ -35,17 +36,17 @@ def stl_vertices(path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seed-robot", default=SEED_ROBOT, help="folder holding urdf/meshes/")
+    paper_robot.add_argument(ap)
     ap.add_argument("--out", default=os.path.join(ROOT, "common", "robot", "hulls.txt"))
     args = ap.parse_args()
+    robot = paper_robot.checked(args.paper_robot)
     lines = [
         "# The convex hull of each link mesh of the paper's robot, as PyBullet collides it:",
         "# `link x y z` per hull vertex, in the link's frame, m. Written by",
-        "# tools/reference/collision_hulls.py from the meshes of ../shared/seed_robot.",
+        "# tools/reference/collision_hulls.py from the meshes of the paper's robot.",
     ]
     for link in LINKS:
-        mesh = os.path.join(args.seed_robot, "urdf", "meshes", "simplified", f"{link}_mesh.STL")
-        points = stl_vertices(mesh)
+        points = stl_vertices(paper_robot.mesh(robot, link))
         hull = points[ConvexHull(points).vertices]
         hull = hull[np.lexsort(hull.T[::-1])]
         lines += [f"{link} {x:.6f} {y:.6f} {z:.6f}" for x, y, z in hull]

@@ -24,7 +24,8 @@ from scipy.spatial import ConvexHull
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from collision_hulls import SEED_ROBOT, stl_vertices  # noqa: E402
+import paper_robot  # noqa: E402
+from collision_hulls import stl_vertices  # noqa: E402
 
 
 def hull_distance(a, b):
@@ -59,10 +60,10 @@ def point_triangle_distance(p, a, b, c):
 class Robot:
     """The paper's robot in a PyBullet world of its own, posed at will."""
 
-    def __init__(self, seed_robot):
+    def __init__(self, folder):
         self.c = pybullet.connect(pybullet.DIRECT)
-        pybullet.setAdditionalSearchPath(seed_robot, physicsClientId=self.c)
-        urdf = os.path.join(seed_robot, "urdf", "hexapod_simplified.urdf")
+        pybullet.setAdditionalSearchPath(folder, physicsClientId=self.c)
+        urdf = os.path.join(folder, paper_robot.URDF)
         flags = pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_USE_SELF_COLLISION
         self.id = pybullet.loadURDF(urdf, [0, 0, 0.5], flags=flags, physicsClientId=self.c)
         self.plane = pybullet.loadURDF(os.path.join(pybullet_data.getDataPath(), "plane.urdf"),
@@ -126,13 +127,14 @@ def threshold(robot, family, a, b, near, apart):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seed-robot", default=SEED_ROBOT, help="folder holding urdf/")
+    paper_robot.add_argument(ap)
     args = ap.parse_args()
-    robot = Robot(args.seed_robot)
+    folder = paper_robot.checked(args.paper_robot)
+    robot = Robot(folder)
     j = robot.joints
     hulls = {}
     for link in ("coxa", "tibia"):
-        mesh = os.path.join(args.seed_robot, "urdf", "meshes", "simplified", f"{link}_mesh.STL")
+        mesh = paper_robot.mesh(folder, link)
         points = stl_vertices(mesh)
         hulls[link] = points[ConvexHull(points).vertices]
     cases = [

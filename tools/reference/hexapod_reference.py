@@ -2,7 +2,7 @@
 """A PyBullet reimplementation of the paper's hexapod simulator, for measuring gaitmap against.
 
 Written for this project from ../shared/spec/hexapod.md: the paper's robot (its own URDF and
-meshes, from ../shared/seed_robot), the trajectory controller, PyBullet position control at
+meshes, which tools/reference/fetch_paper_robot.sh fetches), the trajectory controller, PyBullet position control at
 240 Hz, and the damaged-robot rules (failed legs reset to (0, +90, -150) deg and never commanded,
 so they stay under PyBullet's default joint motor). A measuring tool only: nothing in the
 project's build, tests or CI runs it.
@@ -25,6 +25,9 @@ import time
 import numpy as np
 import pybullet
 import pybullet_data
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import paper_robot  # noqa: E402
 
 DT = 1.0 / 240.0
 SAMPLES = 240
@@ -258,10 +261,8 @@ def trace_header():
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    seed = os.path.normpath(os.path.join(here, "..", "..", "..", "shared", "seed_robot"))
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seed-robot", default=seed, help="folder holding urdf/ of the paper's robot")
+    paper_robot.add_argument(ap)
     ap.add_argument("--genome", help="32 comma-separated genes (default: the tripod)")
     ap.add_argument("--failed-legs", default="", help="e.g. 1,4")
     ap.add_argument("--all-damage", action="store_true", help="S0 and the 21 damaged cases")
@@ -273,22 +274,21 @@ def main():
         help="time N map-building evaluations (collision checks on, as the paper's), print s each",
     )
     args = ap.parse_args()
-    urdf = os.path.join(args.seed_robot, "urdf", "hexapod_simplified.urdf")
-    if not os.path.exists(urdf):
-        sys.exit(f"no robot at {urdf}: pass --seed-robot")
+    robot = paper_robot.checked(args.paper_robot)
+    urdf = os.path.join(robot, paper_robot.URDF)
     genes = [float(g) for g in args.genome.split(",")] if args.genome else TRIPOD
     failed = [int(x) for x in args.failed_legs.split(",") if x.strip()]
     if args.time:
         start = time.perf_counter()
         for _ in range(args.time):
-            evaluate(urdf, args.seed_robot, genes, failed, args.duration, not failed)
+            evaluate(urdf, robot, genes, failed, args.duration, not failed)
         per = (time.perf_counter() - start) / args.time
         print(json.dumps({"seconds_per_evaluation": per, "evaluations": args.time}))
         return
     if args.all_damage:
         for name, cases in SCENARIOS.items():
             for legs in cases:
-                result = evaluate(urdf, args.seed_robot, genes, legs, args.duration, False)
+                result = evaluate(urdf, robot, genes, legs, args.duration, False)
                 result["scenario"] = name
                 print(json.dumps(result), flush=True)
         return
@@ -297,7 +297,7 @@ def main():
         out = open(args.trace, "w")
         out.write(trace_header())
     try:
-        result = evaluate(urdf, args.seed_robot, genes, failed, args.duration, args.collisions, out)
+        result = evaluate(urdf, robot, genes, failed, args.duration, args.collisions, out)
     finally:
         if out:
             out.close()

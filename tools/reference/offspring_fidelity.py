@@ -28,9 +28,9 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import hexapod_reference as ref  # noqa: E402
+import paper_robot  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-SEED_ROBOT = os.path.normpath(os.path.join(ROOT, "..", "shared", "seed_robot"))
 CLASSES = ("infeasible", "collided", "completed")
 
 
@@ -48,10 +48,10 @@ def reference_outcome(job):
     """One genome in the reference, as the class, the step after which it stopped (the
     reference checks the previous step's contacts before stepping, so its step n is gaitmap's
     n - 1), the contact, speed and duty factors."""
-    seed_robot, genes = job
-    urdf = os.path.join(seed_robot, "urdf", "hexapod_simplified.urdf")
+    robot, genes = job
+    urdf = os.path.join(robot, paper_robot.URDF)
     try:
-        r = ref.evaluate(urdf, seed_robot, genes, [], 5.0, True)
+        r = ref.evaluate(urdf, robot, genes, [], 5.0, True)
     except ValueError as why:
         return {"outcome": "infeasible", "step": None, "contact": None, "why": str(why),
                 "speed_m_per_s": 0.0, "descriptor": [0.0] * 6}
@@ -64,7 +64,7 @@ def reference_outcome(job):
             "speed_m_per_s": r["speed_m_per_s"], "descriptor": r["descriptor"]}
 
 
-def reference_outcomes(genomes, cache, jobs, seed_robot):
+def reference_outcomes(genomes, cache, jobs, robot):
     if cache and os.path.exists(cache):
         with open(cache) as f:
             rows = [json.loads(line) for line in f if line.strip()]
@@ -73,7 +73,7 @@ def reference_outcomes(genomes, cache, jobs, seed_robot):
         return rows
     with multiprocessing.Pool(jobs) as pool:
         rows = []
-        for i, row in enumerate(pool.imap(reference_outcome, [(seed_robot, g) for g in genomes])):
+        for i, row in enumerate(pool.imap(reference_outcome, [(robot, g) for g in genomes])):
             rows.append(row)
             if (i + 1) % 50 == 0:
                 print(f"reference: {i + 1}/{len(genomes)}", file=sys.stderr, flush=True)
@@ -169,7 +169,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("genomes", help="one genome a line, comma-separated")
     ap.add_argument("--reference", help="cache of the reference's outcomes (JSON lines)")
-    ap.add_argument("--seed-robot", default=SEED_ROBOT, help="folder holding urdf/")
+    paper_robot.add_argument(ap)
     ap.add_argument("--gaitmap", default=os.path.join(ROOT, "target", "release", "gaitmap-adapt"),
                     help="the gaitmap-adapt binary")
     ap.add_argument("--jobs", type=int, default=os.cpu_count(), help="reference processes")
@@ -177,7 +177,7 @@ def main():
     ap.add_argument("--fixture-count", type=int, default=300)
     args = ap.parse_args()
     genomes = read_genomes(args.genomes)
-    theirs = reference_outcomes(genomes, args.reference, args.jobs, args.seed_robot)
+    theirs = reference_outcomes(genomes, args.reference, args.jobs, paper_robot.checked(args.paper_robot))
     if args.fixture:
         write_fixture(args.fixture, genomes, theirs, args.fixture_count, " ".join(sys.argv))
     ours = gaitmap_outcomes(args.genomes, args.gaitmap)
