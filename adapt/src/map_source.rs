@@ -4,8 +4,8 @@
 use anyhow::{bail, Context, Result};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::mboa::AdaptationMap;
-use gaitmap_common::qd::archive::MapFile;
 use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::map_file::MapFile;
 use gaitmap_proto as pb;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -61,16 +61,9 @@ impl MapSource {
 
 /// A map file in either format; a text map takes its CVT numbers from `centroids` if given.
 fn from_file(path: &Path, centroids: Option<&Path>) -> Result<AdaptationMap> {
-    Ok(match MapFile::read(path, LEG_COUNT)? {
-        MapFile::Binary(archive) => AdaptationMap::from_archive(&archive),
-        MapFile::Text(text) => match centroids {
-            Some(c) => {
-                let centroids = Arc::new(Centroids::load(c)?);
-                AdaptationMap::from_archive(&text.into_archive(centroids))
-            }
-            None => AdaptationMap::from_text_map(&text),
-        },
-    })
+    let centroids = centroids.map(Centroids::load).transpose()?.map(Arc::new);
+    let opened = MapFile::open(path, centroids, LEG_COUNT)?;
+    Ok(AdaptationMap::from_archive(&opened.archive))
 }
 
 /// The map a master's archive service serves, in niche order.

@@ -5,8 +5,8 @@
 use anyhow::{Context, Result};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::mboa::{AdaptationMap, Preset};
-use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids};
+use gaitmap_common::qd::map_file::MapFile;
 use gaitmap_rundir::config::RunConfig;
 use gaitmap_rundir::summary::Summary;
 use std::path::{Path, PathBuf};
@@ -70,7 +70,7 @@ impl FinishedMap {
     /// The final map in the CVT's niche numbering.
     pub fn load(&self) -> Result<gaitmap_common::qd::archive::Archive> {
         let centroids = Arc::new(Centroids::load(&self.centroids())?);
-        Ok(TextMap::load(&self.archive, LEG_COUNT)?.into_archive(centroids))
+        Ok(MapFile::open(&self.archive, Some(centroids), LEG_COUNT)?.archive)
     }
 
     /// The final map as M-BOA needs it.

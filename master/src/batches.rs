@@ -7,26 +7,16 @@
 use crate::coordinator::{Coordinator, Intake};
 use crate::dispatch::{check_results, Collected};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
-use gaitmap_common::qd::engine::Results;
+use gaitmap_common::sim::walk::Walks;
+use gaitmap_common::sim::OUTCOMES;
 use gaitmap_proto as pb;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 use tokio::sync::oneshot;
 
-/// A batch's walks: the results, and how each walk ended.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Walks {
-    /// Metres walked and the six duty factors, per genome.
-    pub results: Results,
-    /// How each walk ended: a wire `Ending` value.
-    pub endings: Vec<i32>,
-    /// The physics step after which each walk stopped; -1 for one that did not.
-    pub stop_steps: Vec<i64>,
-}
-
 impl Collected for Walks {
     fn check(&self, n: usize, dim: usize) -> Result<(), String> {
-        check_results(&self.results, n, dim)?;
+        check_results(&self.performance, &self.descriptors, n, dim)?;
         if self.endings.len() != n || self.stop_steps.len() != n {
             return Err(format!(
                 "expected {n} endings and stop steps, got {} and {}",
@@ -34,21 +24,14 @@ impl Collected for Walks {
                 self.stop_steps.len()
             ));
         }
-        if let Some(i) = self
-            .endings
-            .iter()
-            .position(|&e| pb::Ending::try_from(e).is_err())
-        {
+        if let Some(i) = self.endings.iter().position(|&e| e >= OUTCOMES.len()) {
             return Err(format!("result {i} has an unknown ending"));
         }
         Ok(())
     }
 
     fn append(&mut self, next: Walks) {
-        self.results.performance.extend(next.results.performance);
-        self.results.descriptors.extend(next.results.descriptors);
-        self.endings.extend(next.endings);
-        self.stop_steps.extend(next.stop_steps);
+        self.extend(next);
     }
 }
 
@@ -173,11 +156,9 @@ mod tests {
     fn walks_of(genomes: &[f64]) -> Walks {
         let n = genomes.len() / 2;
         Walks {
-            results: Results {
-                performance: genomes.chunks(2).map(|g| g[0]).collect(),
-                descriptors: vec![0.5; n * LEG_COUNT],
-            },
-            endings: vec![pb::Ending::Collided as i32; n],
+            performance: genomes.chunks(2).map(|g| g[0]).collect(),
+            descriptors: vec![0.5; n * LEG_COUNT],
+            endings: vec![pb::Ending::Collided as usize; n],
             stop_steps: (0..n as i64).collect(),
         }
     }
@@ -205,9 +186,9 @@ mod tests {
         }
         let first = first.blocking_recv().unwrap();
         let second = second.blocking_recv().unwrap();
-        assert_eq!(first.results.performance, [0., 2., 4., 6., 8., 10., 12.]);
+        assert_eq!(first.performance, [0., 2., 4., 6., 8., 10., 12.]);
         assert_eq!(first.stop_steps, [0, 1, 2, 0, 1, 2, 0]);
-        assert_eq!(second.results.performance, [100., 102.]);
+        assert_eq!(second.performance, [100., 102.]);
         assert_eq!(q.pending(), 0);
         assert_eq!(
             c.intake().walk(1),

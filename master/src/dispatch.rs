@@ -11,7 +11,7 @@
 //! results, an outside batch's walks. Time is passed in by the caller, so the rules are tested
 //! without sleeping.
 
-use gaitmap_common::qd::engine::{Located, Results};
+use gaitmap_common::qd::engine::Located;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
@@ -62,7 +62,7 @@ pub trait Collected: Clone + Default {
 
 impl Collected for Located {
     fn check(&self, n: usize, dim: usize) -> Result<(), String> {
-        check_results(&self.results, n, dim)?;
+        check_results(&self.results.performance, &self.results.descriptors, n, dim)?;
         if self.niches.len() != n {
             return Err(format!("expected {n} niches, got {}", self.niches.len()));
         }
@@ -74,24 +74,25 @@ impl Collected for Located {
     }
 }
 
-/// Why `results` cannot be the results of `n` genomes with `dim`-value descriptors: the
-/// counts, a non-finite performance, a descriptor value outside [0, 1].
-pub fn check_results(results: &Results, n: usize, dim: usize) -> Result<(), String> {
-    if results.performance.len() != n || results.descriptors.len() != n * dim {
+/// Why `performance` and `descriptors` cannot be the results of `n` genomes with `dim`-value
+/// descriptors: the counts, a non-finite performance, a descriptor value outside [0, 1].
+pub fn check_results(
+    performance: &[f64],
+    descriptors: &[f64],
+    n: usize,
+    dim: usize,
+) -> Result<(), String> {
+    if performance.len() != n || descriptors.len() != n * dim {
         return Err(format!(
             "expected {n} results with {dim} descriptor values each, got {} performances and {} descriptor values",
-            results.performance.len(),
-            results.descriptors.len()
+            performance.len(),
+            descriptors.len()
         ));
     }
-    if let Some(i) = results.performance.iter().position(|p| !p.is_finite()) {
+    if let Some(i) = performance.iter().position(|p| !p.is_finite()) {
         return Err(format!("result {i} has a non-finite performance"));
     }
-    if let Some(i) = results
-        .descriptors
-        .iter()
-        .position(|d| !(0.0..=1.0).contains(d))
-    {
+    if let Some(i) = descriptors.iter().position(|d| !(0.0..=1.0).contains(d)) {
         return Err(format!(
             "result {} has a descriptor value outside [0, 1]",
             i / dim
@@ -328,6 +329,7 @@ fn is_leasable(state: &ChunkState, now: Instant) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gaitmap_common::qd::engine::Results;
 
     /// The results of a chunk of `n` genomes, every one with performance `value`, in niche `niche`.
     fn located(n: usize, value: f64, niche: u32) -> Located {

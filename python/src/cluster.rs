@@ -2,8 +2,10 @@
 //! with `gaitmap-master backend` and its workers) through the batch service. A large batch goes
 //! out as several calls at once, so every worker stays busy; the results come back in order.
 
-use crate::evaluations::{failed_legs as checked_legs, genomes, Evaluations, Walks};
+use crate::arrays::{self, value_error, Floats2};
+use crate::evaluations::{checked_walk, evaluations, Evaluations};
 use gaitmap_common::hexapod::genome::GENOME_LEN;
+use gaitmap_common::sim::walk::Walks;
 use gaitmap_common::sim::OUTCOMES;
 use gaitmap_proto as pb;
 use gaitmap_proto::token::Token;
@@ -53,7 +55,6 @@ impl Cluster {
         token_file: Option<PathBuf>,
         tls_ca: Option<PathBuf>,
     ) -> PyResult<Cluster> {
-        let value_error = |e: &dyn std::fmt::Display| PyValueError::new_err(e.to_string());
         let access = match (token, token_file) {
             (Some(_), Some(_)) => {
                 return Err(PyValueError::new_err(
@@ -61,12 +62,12 @@ impl Cluster {
                 ))
             }
             (Some(text), None) => {
-                let token = Token::new(&text).map_err(|e| value_error(&e))?;
+                let token = Token::new(&text).map_err(value_error)?;
                 ClientAccess::new(Some(token), tls_ca.as_deref())
             }
             (None, file) => ClientAccess::load(file.as_deref(), tls_ca.as_deref()),
         }
-        .map_err(|e| value_error(&e))?;
+        .map_err(value_error)?;
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
             .enable_all()
@@ -89,12 +90,15 @@ impl Cluster {
     fn evaluate(
         &self,
         py: Python<'_>,
-        genomes: crate::evaluations::Floats2<'_>,
+        genomes: Floats2<'_>,
         failed_legs: Vec<usize>,
         duration: f64,
     ) -> PyResult<Evaluations> {
-        let genes: Vec<f64> = self::genomes(&genomes)?.iter().flat_map(|g| g.0).collect();
-        checked_legs(&failed_legs, duration)?;
+        let genes: Vec<f64> = arrays::genomes(&genomes)?
+            .iter()
+            .flat_map(|g| g.0)
+            .collect();
+        checked_walk(&failed_legs, duration)?;
         let walk = pb::WalkSettings {
             failed_legs: failed_legs.iter().map(|&l| l as u32).collect(),
             duration_s: duration,
@@ -136,12 +140,7 @@ impl Cluster {
                 break;
             }
         }
-        let mut walks = Walks {
-            performance: Vec::new(),
-            descriptors: Vec::new(),
-            endings: Vec::new(),
-            steps: Vec::new(),
-        };
+        let mut walks = Walks::default();
         for reply in replies {
             let reply = reply.map_err(|status| call_error(&self.url, status))?;
             if let Some(&bad) = reply
@@ -159,7 +158,7 @@ impl Cluster {
             walks
                 .endings
                 .extend(reply.endings.iter().map(|&e| e as usize));
-            walks.steps.extend(reply.stop_steps);
+            walks.stop_steps.extend(reply.stop_steps);
         }
         if walks.performance.len() != genes.len() / GENOME_LEN {
             return Err(PyRuntimeError::new_err(format!(
@@ -169,7 +168,7 @@ impl Cluster {
                 genes.len() / GENOME_LEN
             )));
         }
-        walks.into_python(py, duration)
+        evaluations(py, walks, duration)
     }
 
     /// The master's address.

@@ -2,12 +2,12 @@
 //! same for a cluster's batches), `evaluate` on all cores with the GIL released (with one
 //! simulator per walk length for the life of the process), and the `Evaluations` both return.
 
-use crate::{matrix, value_error, DIM};
-use gaitmap_common::hexapod::damage::FailedLegs;
-use gaitmap_common::hexapod::genome::Genome;
-use gaitmap_common::sim::{Mode, SimSettings, Walkers, OUTCOMES};
+use crate::arrays::{self, matrix, value_error, Floats2};
+use gaitmap_common::hexapod::robot::LEG_COUNT;
+use gaitmap_common::sim::walk::{Walk, Walkers, Walks};
+use gaitmap_common::sim::OUTCOMES;
 use gaitmap_common::util::parallel;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike2, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::LazyLock;
 
@@ -15,29 +15,10 @@ use std::sync::LazyLock;
 /// milliseconds, as much as a hundred infeasible genomes.
 static WALKERS: LazyLock<Walkers> = LazyLock::new(Walkers::default);
 
-/// A 2-D array of floats as Python hands it over: any array-like (a list of lists, float32) is
-/// converted by numpy, as the stub's `ArrayLike` promises.
-pub type Floats2<'py> = PyArrayLike2<'py, f64, AllowTypeChange>;
-
-/// The rows of an `(n, 32)` array as genomes, refused with the command line's messages.
-pub fn genomes(array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Genome>> {
-    array
-        .as_array()
-        .rows()
-        .into_iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let genes: Vec<f64> = row.iter().copied().collect();
-            Genome::new(&genes).map_err(|e| value_error(format!("genome {i}: {e}")))
-        })
-        .collect()
-}
-
-/// The failed legs of a walk of `duration` seconds, both refused with the command line's
+/// The walk with `legs` failed for `duration` seconds, refused with the command line's
 /// messages (a leg 7, a leg twice, a duration of 0).
-pub fn failed_legs(legs: &[usize], duration: f64) -> PyResult<FailedLegs> {
-    SimSettings::walking(duration).map_err(value_error)?;
-    FailedLegs::checked(legs).map_err(value_error)
+pub fn checked_walk(legs: &[usize], duration: f64) -> PyResult<Walk> {
+    Walk::checked(legs, duration).map_err(value_error)
 }
 
 /// The results of `evaluate` and `Cluster.evaluate`, one entry per genome, in the genomes'
@@ -63,34 +44,20 @@ impl Evaluations {
     }
 }
 
-/// Walks as they come back, from this process's simulator or a cluster's workers.
-pub struct Walks {
-    /// Metres walked per genome.
-    pub performance: Vec<f64>,
-    /// Flat: the six duty factors per genome.
-    pub descriptors: Vec<f64>,
-    /// Each walk's ending, as its position in [`OUTCOMES`].
-    pub endings: Vec<usize>,
-    /// The step after which each walk stopped; -1 when it did not.
-    pub steps: Vec<i64>,
-}
-
-impl Walks {
-    /// The arrays Python sees, for walks of `duration` seconds.
-    pub fn into_python(self, py: Python<'_>, duration: f64) -> PyResult<Evaluations> {
-        let speed: Vec<f64> = self.performance.iter().map(|p| p / duration).collect();
-        Ok(Evaluations {
-            speed: PyArray1::from_vec(py, speed).unbind(),
-            performance: PyArray1::from_vec(py, self.performance).unbind(),
-            duty_factors: matrix(py, self.descriptors, DIM)?,
-            outcome: self
-                .endings
-                .iter()
-                .map(|&e| OUTCOMES[e].to_string())
-                .collect(),
-            step: PyArray1::from_vec(py, self.steps).unbind(),
-        })
-    }
+/// The arrays Python sees of `walks` of `duration` seconds (walked here or on a cluster).
+pub fn evaluations(py: Python<'_>, walks: Walks, duration: f64) -> PyResult<Evaluations> {
+    let speed: Vec<f64> = walks.performance.iter().map(|p| p / duration).collect();
+    Ok(Evaluations {
+        speed: PyArray1::from_vec(py, speed).unbind(),
+        performance: PyArray1::from_vec(py, walks.performance).unbind(),
+        duty_factors: matrix(py, walks.descriptors, LEG_COUNT)?,
+        outcome: walks
+            .endings
+            .iter()
+            .map(|&e| OUTCOMES[e].to_string())
+            .collect(),
+        step: PyArray1::from_vec(py, walks.stop_steps).unbind(),
+    })
 }
 
 /// Evaluates genomes (an `(n, 32)` array of genes in [0, 1]) on the simulated hexapod: the
@@ -105,24 +72,11 @@ pub fn evaluate(
     duration: f64,
     threads: Option<usize>,
 ) -> PyResult<Evaluations> {
-    let genomes = self::genomes(&genomes)?;
-    let mode = Mode::with_failed(self::failed_legs(&failed_legs, duration)?);
-    let sim = WALKERS.get(duration).map_err(value_error)?;
+    let genomes = arrays::genomes(&genomes)?;
+    let walk = checked_walk(&failed_legs, duration)?;
     let threads = threads.unwrap_or_else(parallel::cores).max(1);
-    let results = py
-        .detach(|| parallel::map_on_cores(&genomes, threads, |genome| sim.evaluate(genome, mode)));
-    let mut walks = Walks {
-        performance: Vec::with_capacity(results.len()),
-        descriptors: Vec::with_capacity(results.len() * DIM),
-        endings: Vec::with_capacity(results.len()),
-        steps: Vec::with_capacity(results.len()),
-    };
-    for e in results {
-        let (ending, stopped) = e.termination.outcome_index();
-        walks.performance.push(e.performance);
-        walks.descriptors.extend(e.descriptor);
-        walks.endings.push(ending);
-        walks.steps.push(stopped.map_or(-1, |s| s as i64));
-    }
-    walks.into_python(py, duration)
+    let walks = py
+        .detach(|| WALKERS.walk(&genomes, &walk, threads))
+        .map_err(value_error)?;
+    evaluations(py, walks, duration)
 }

@@ -2,8 +2,8 @@
 //! `gaitmap-master`, read from the file and from a master serving it over gRPC; and a manual
 //! session driven through a real pipe, quit and resumed.
 
-use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::map_file::TextMap;
 use gaitmap_e2e::{binary, scratch, serve_map, succeeded};
 use std::io::Write;
 use std::path::Path;

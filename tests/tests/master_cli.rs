@@ -1,7 +1,7 @@
 //! `gaitmap-master` as a user runs it: real processes, real run directories, reference formats.
 
-use gaitmap_common::qd::archive::TextMap;
 use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::map_file::TextMap;
 use gaitmap_common::qd::quality::parse_log;
 use gaitmap_e2e::{binary, scratch, succeeded};
 use std::path::Path;

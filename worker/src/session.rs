@@ -5,10 +5,11 @@
 //! SIGTERM or Ctrl-C it hands its unfinished chunks back and leaves. It reconnects with
 //! back-off when the master is away.
 
-use crate::walk::Walker;
+use crate::walk::walk_chunk;
 use anyhow::{Context, Result};
 use gaitmap_common::qd::engine::Evaluator;
 use gaitmap_common::qd::evaluators::Task;
+use gaitmap_common::sim::walk::Walkers;
 use gaitmap_common::sim::{SimSettings, Simulator};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
@@ -199,11 +200,11 @@ impl Pace {
 fn evaluate(
     chunk: pb::Chunk,
     evaluator: &(dyn Evaluator + Send),
-    walker: &Walker,
+    walkers: &Walkers,
 ) -> pb::ChunkResults {
     match &chunk.walk {
-        Some(walk) => walker.walk(&chunk, walk).unwrap_or_else(|why| {
-            tracing::error!(why, "cannot walk a chunk of a batch");
+        Some(walk) => walk_chunk(walkers, &chunk, walk).unwrap_or_else(|why| {
+            tracing::error!(%why, "cannot walk a chunk of a batch");
             pb::ChunkResults {
                 generation: chunk.generation,
                 index: chunk.index,
@@ -231,17 +232,17 @@ fn spawn_evaluators(
     results: mpsc::UnboundedSender<pb::ChunkResults>,
 ) -> Vec<std::thread::JoinHandle<()>> {
     let chunks = Arc::new(std::sync::Mutex::new(chunks));
-    let walker = Arc::new(Walker::default());
+    let walkers = Arc::new(Walkers::default());
     (0..threads)
         .map(|i| {
             let (chunks, results, evaluator) = (chunks.clone(), results.clone(), evaluator.clone());
-            let walker = walker.clone();
+            let walkers = walkers.clone();
             std::thread::Builder::new()
                 .name(format!("evaluator-{i}"))
                 .spawn(move || loop {
                     let next = chunks.lock().unwrap_or_else(|p| p.into_inner()).recv();
                     let Ok(chunk) = next else { return };
-                    let out = evaluate(chunk, evaluator.as_ref(), &walker);
+                    let out = evaluate(chunk, evaluator.as_ref(), &walkers);
                     if results.send(out).is_err() {
                         return;
                     }

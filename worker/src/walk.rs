@@ -1,50 +1,35 @@
-//! Walking a chunk of an outside batch: the hexapod with the batch's failed legs for its
-//! duration, reporting how each walk ended.
+//! Walking a chunk of an outside batch: the batch's walk settings off the wire, its genomes
+//! walked with them by `sim::walk`, and the walks back in the wire's terms.
 
-use gaitmap_common::hexapod::damage::FailedLegs;
-use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
-use gaitmap_common::sim::{Mode, Walkers};
+use gaitmap_common::sim::walk::{self, Walk, WalkError, Walkers};
 use gaitmap_proto as pb;
 
-/// The simulators of the durations asked for so far, shared by a worker's threads.
-#[derive(Default)]
-pub struct Walker {
-    simulators: Walkers,
-}
-
-impl Walker {
-    /// The results of `chunk`'s genomes walked with `walk`, or why the chunk cannot be walked
-    /// (settings or genes the master should have refused).
-    pub fn walk(
-        &self,
-        chunk: &pb::Chunk,
-        walk: &pb::WalkSettings,
-    ) -> Result<pb::ChunkResults, String> {
-        let legs: Vec<usize> = walk.failed_legs.iter().map(|&l| l as usize).collect();
-        let mode = Mode::with_failed(FailedLegs::checked(&legs)?);
-        let sim = self.simulators.get(walk.duration_s)?;
-        let mut out = pb::ChunkResults {
-            generation: chunk.generation,
-            index: chunk.index,
-            ..Default::default()
-        };
-        for genes in chunk.genomes.chunks(GENOME_LEN) {
-            let genome = Genome::new(genes).map_err(|e| e.to_string())?;
-            let e = sim.evaluate(&genome, mode);
-            let (ending, step) = e.termination.outcome_index();
-            out.performance.push(e.performance);
-            out.descriptors.extend(e.descriptor);
-            out.endings.push(ending as i32);
-            out.stop_steps.push(step.map_or(-1, |s| s as i64));
-        }
-        Ok(out)
-    }
+/// The results of `chunk`'s genomes walked with `settings`, or why the chunk cannot be walked
+/// (settings or genes the master should have refused).
+pub fn walk_chunk(
+    walkers: &Walkers,
+    chunk: &pb::Chunk,
+    settings: &pb::WalkSettings,
+) -> Result<pb::ChunkResults, WalkError> {
+    let legs: Vec<usize> = settings.failed_legs.iter().map(|&l| l as usize).collect();
+    let walk = Walk::checked(&legs, settings.duration_s)?;
+    let walks = walkers.walk(&walk::genomes(&chunk.genomes)?, &walk, 1)?;
+    Ok(pb::ChunkResults {
+        generation: chunk.generation,
+        index: chunk.index,
+        performance: walks.performance,
+        descriptors: walks.descriptors,
+        endings: walks.endings.into_iter().map(|e| e as i32).collect(),
+        stop_steps: walks.stop_steps,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gaitmap_common::sim::{SimSettings, Simulator, OUTCOMES};
+    use gaitmap_common::hexapod::damage::FailedLegs;
+    use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
+    use gaitmap_common::sim::{Mode, SimSettings, Simulator, OUTCOMES};
 
     #[test]
     fn the_wire_numbers_the_endings_as_the_outcomes_are_listed() {
@@ -57,7 +42,7 @@ mod tests {
 
     #[test]
     fn a_chunk_walks_as_the_simulator_does_with_its_settings() {
-        let walker = Walker::default();
+        let walkers = Walkers::default();
         let tripod = gaitmap_common::hexapod::gaits::ReferenceGait::Tripod.genome();
         let mut genomes = tripod.0.to_vec();
         genomes.extend([0.0; GENOME_LEN]);
@@ -71,7 +56,7 @@ mod tests {
             failed_legs: vec![1],
             duration_s: 1.0,
         };
-        let out = walker.walk(&chunk, &walk).unwrap();
+        let out = walk_chunk(&walkers, &chunk, &walk).unwrap();
         let sim = Simulator::new(SimSettings::walking(1.0).unwrap()).unwrap();
         let failed = FailedLegs::of(&[1]);
         for (i, genes) in chunk.genomes.chunks(GENOME_LEN).enumerate() {
@@ -85,6 +70,9 @@ mod tests {
             failed_legs: vec![9],
             duration_s: 1.0,
         };
-        assert!(walker.walk(&chunk, &bad).unwrap_err().contains("leg 9"));
+        assert!(walk_chunk(&walkers, &chunk, &bad)
+            .unwrap_err()
+            .to_string()
+            .contains("leg 9"));
     }
 }

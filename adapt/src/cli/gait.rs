@@ -9,7 +9,7 @@ use gaitmap_common::hexapod::gaits::ReferenceGait;
 use gaitmap_common::hexapod::genome::Genome;
 use gaitmap_common::hexapod::robot::RobotModel;
 use gaitmap_common::hexapod::robot::LEG_COUNT;
-use gaitmap_common::qd::archive::MapFile;
+use gaitmap_common::qd::map_file::MapFile;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 

@@ -5,6 +5,23 @@ use crate::hexapod::robot::LEG_COUNT;
 use std::fmt;
 use std::str::FromStr;
 
+/// Why a set of failed legs was refused, in the words of `--failed-legs`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LegsError {
+    /// A field that is not a number.
+    #[error("{0:?} is not a leg number (1-6)")]
+    NotANumber(String),
+    /// A number that is not a leg.
+    #[error("leg {0} does not exist: legs are numbered 1-6")]
+    NoSuchLeg(usize),
+    /// A leg given twice.
+    #[error("leg {0} is listed twice")]
+    Twice(usize),
+    /// Every leg.
+    #[error("all six legs failed: nothing could walk")]
+    All,
+}
+
 /// A set of failed legs (leg numbers 1..=6).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct FailedLegs(pub [bool; LEG_COUNT]);
@@ -39,27 +56,27 @@ impl fmt::Display for FailedLegs {
 impl FailedLegs {
     /// The set of `legs` as a user gives them (the Python package, the batch service): leg
     /// numbers 1..=6, each at most once, at most 5 legs; the messages of `--failed-legs`.
-    pub fn checked(legs: &[usize]) -> Result<FailedLegs, String> {
+    pub fn checked(legs: &[usize]) -> Result<FailedLegs, LegsError> {
         let mut set = [false; LEG_COUNT];
         for &leg in legs {
             if !(1..=LEG_COUNT).contains(&leg) {
-                return Err(format!("leg {leg} does not exist: legs are numbered 1-6"));
+                return Err(LegsError::NoSuchLeg(leg));
             }
             if std::mem::replace(&mut set[leg - 1], true) {
-                return Err(format!("leg {leg} is listed twice"));
+                return Err(LegsError::Twice(leg));
             }
         }
         if set.iter().all(|&f| f) {
-            return Err("all six legs failed: nothing could walk".into());
+            return Err(LegsError::All);
         }
         Ok(FailedLegs(set))
     }
 }
 
 impl FromStr for FailedLegs {
-    type Err = String;
+    type Err = LegsError;
     /// Parses `1,4` (or `none`); leg numbers are 1..=6, each at most once, at most 5 legs.
-    fn from_str(text: &str) -> Result<FailedLegs, String> {
+    fn from_str(text: &str) -> Result<FailedLegs, LegsError> {
         let text = text.trim();
         if text.is_empty() || text == "none" {
             return Ok(FailedLegs::default());
@@ -70,9 +87,9 @@ impl FromStr for FailedLegs {
                 field
                     .trim()
                     .parse()
-                    .map_err(|_| format!("{field:?} is not a leg number (1-6)"))
+                    .map_err(|_| LegsError::NotANumber(field.to_string()))
             })
-            .collect::<Result<Vec<usize>, String>>()?;
+            .collect::<Result<Vec<usize>, LegsError>>()?;
         FailedLegs::checked(&legs)
     }
 }
@@ -161,16 +178,17 @@ mod tests {
         assert_eq!("1,4".parse::<FailedLegs>().unwrap().legs(), vec![1, 4]);
         assert_eq!("none".parse::<FailedLegs>().unwrap(), FailedLegs::default());
         assert_eq!(
-            "7".parse::<FailedLegs>().unwrap_err(),
+            "7".parse::<FailedLegs>().unwrap_err().to_string(),
             "leg 7 does not exist: legs are numbered 1-6"
         );
         assert_eq!(
-            "2,2".parse::<FailedLegs>().unwrap_err(),
+            "2,2".parse::<FailedLegs>().unwrap_err().to_string(),
             "leg 2 is listed twice"
         );
         assert!("x"
             .parse::<FailedLegs>()
             .unwrap_err()
+            .to_string()
             .contains("not a leg number"));
         assert_eq!("s4".parse::<Scenario>(), Ok(Scenario::S4));
     }

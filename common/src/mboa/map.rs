@@ -1,7 +1,7 @@
 //! The map as M-BOA sees it: the elites in a fixed order (a candidate is an index), with their
 //! niches, performances, coordinates and genomes, from an archive or a reference text map.
 
-use crate::qd::archive::{Archive, TextMap};
+use crate::qd::archive::Archive;
 
 /// The elites of a map as M-BOA needs them, in a fixed order (candidate indices).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -59,21 +59,6 @@ impl AdaptationMap {
                 e.niche as u32,
                 e.performance,
                 centroids.centroid(e.niche),
-                &e.descriptor,
-                &e.genome,
-            );
-        }
-        map
-    }
-
-    /// Every elite of a reference text map (niches numbered by line).
-    pub fn from_text_map(text: &TextMap) -> AdaptationMap {
-        let mut map = AdaptationMap::new(text.dim, text.genome_len);
-        for (e, centroid) in text.elites.iter().zip(&text.centroids) {
-            map.push(
-                e.niche as u32,
-                e.performance,
-                centroid,
                 &e.descriptor,
                 &e.genome,
             );

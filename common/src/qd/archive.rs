@@ -147,12 +147,6 @@ impl Archive {
         &self.filled
     }
 
-    /// Inserts a candidate into the niche nearest to its descriptor.
-    pub fn insert(&mut self, genome: &[f64], performance: f64, descriptor: &[f64]) -> Insertion {
-        let niche = self.centroids.niche_of(descriptor);
-        self.insert_in(niche, genome, performance, descriptor)
-    }
-
     /// Puts a candidate in `niche` (the niche of `descriptor`, found beforehand) if the niche is
     /// empty or the candidate strictly better.
     pub fn insert_in(
@@ -370,136 +364,7 @@ impl Archive {
     }
 }
 
-/// A map file as found on disk: gaitmap's binary archive, or a map in the reference text format.
-#[derive(Clone, Debug)]
-pub enum MapFile {
-    /// A binary archive, with its centroids.
-    Binary(Archive),
-    /// A text map (its niches are line numbers until it meets its centroid file).
-    Text(TextMap),
-}
-
-impl MapFile {
-    /// Whether the file at `path` is a binary archive (by its magic, the rest unread): a text
-    /// map needs its centroid file for its niche numbers, a binary one carries them.
-    pub fn is_binary(path: &Path) -> Result<bool, ArchiveError> {
-        use std::io::Read;
-        let mut head = Vec::with_capacity(BINARY_MAGIC.len());
-        std::fs::File::open(path)
-            .and_then(|f| f.take(BINARY_MAGIC.len() as u64).read_to_end(&mut head))
-            .map_err(|source| ArchiveError::Io {
-                path: path.display().to_string(),
-                source,
-            })?;
-        Ok(head.as_slice() == BINARY_MAGIC)
-    }
-
-    /// Reads `path`, telling the formats apart by the binary archive's magic; a text map is
-    /// parsed with descriptors of `dim` values.
-    pub fn read(path: &Path, dim: usize) -> Result<MapFile, ArchiveError> {
-        let label = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| ArchiveError::Io {
-            path: label.clone(),
-            source,
-        })?;
-        if bytes.starts_with(BINARY_MAGIC) {
-            return Archive::from_binary(&bytes, &label).map(MapFile::Binary);
-        }
-        let text = String::from_utf8(bytes).map_err(|_| ArchiveError::Text {
-            path: label.clone(),
-            line: 1,
-            why: "it is neither a binary archive nor text".into(),
-        })?;
-        TextMap::parse(&text, dim, &label).map(MapFile::Text)
-    }
-}
-
-/// A map file read in the reference text format: its elites (niche indices are line numbers).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TextMap {
-    /// Dimension of the descriptors.
-    pub dim: usize,
-    /// Genes per genome.
-    pub genome_len: usize,
-    /// Each elite's niche centroid, as written in the file.
-    pub centroids: Vec<Vec<f64>>,
-    /// The elites, in file order.
-    pub elites: Vec<Elite>,
-}
-
-impl TextMap {
-    /// Parses the reference text format with `dim`-D descriptors (the genome takes the rest).
-    pub fn parse(text: &str, dim: usize, path: &str) -> Result<TextMap, ArchiveError> {
-        let mut map = TextMap {
-            dim,
-            genome_len: 0,
-            centroids: Vec::new(),
-            elites: Vec::new(),
-        };
-        let mut columns = None;
-        for (n, line) in text.lines().enumerate() {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let err = |why: String| ArchiveError::Text {
-                path: path.to_string(),
-                line: n + 1,
-                why,
-            };
-            let values = crate::util::numbers::parse_line(line).map_err(|e| err(e.to_string()))?;
-            match columns {
-                None if values.len() <= 1 + 2 * dim => {
-                    return Err(err(format!(
-                        "{} columns: expected performance, {dim} + {dim} coordinates and a genome",
-                        values.len()
-                    )))
-                }
-                None => columns = Some(values.len()),
-                Some(c) if c != values.len() => {
-                    return Err(err(format!(
-                        "{} columns where the first line has {c}",
-                        values.len()
-                    )))
-                }
-                _ => {}
-            }
-            if values.iter().any(|v| !v.is_finite()) {
-                return Err(err("a value is not finite".into()));
-            }
-            map.centroids.push(values[1..1 + dim].to_vec());
-            map.elites.push(Elite {
-                niche: map.elites.len(),
-                performance: values[0],
-                descriptor: values[1 + dim..1 + 2 * dim].to_vec(),
-                genome: values[1 + 2 * dim..].to_vec(),
-            });
-        }
-        map.genome_len = columns.map_or(0, |c| c - 1 - 2 * dim);
-        Ok(map)
-    }
-
-    /// Reads a reference text map file.
-    pub fn load(path: &Path, dim: usize) -> Result<TextMap, ArchiveError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ArchiveError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-        TextMap::parse(&text, dim, &path.display().to_string())
-    }
-
-    /// The archive these elites form over `centroids` (each goes to the niche of its centroid
-    /// column, so a map loads into the CVT it was built on exactly).
-    pub fn into_archive(self, centroids: Arc<Centroids>) -> Archive {
-        let mut archive = Archive::new(centroids, self.genome_len);
-        for (elite, centroid) in self.elites.iter().zip(&self.centroids) {
-            let niche = archive.centroids.niche_of(centroid);
-            archive.insert_in(niche, &elite.genome, elite.performance, &elite.descriptor);
-        }
-        archive
-    }
-}
-
-const BINARY_MAGIC: &[u8; 8] = b"GAITMAP\0";
+pub(crate) const BINARY_MAGIC: &[u8; 8] = b"GAITMAP\0";
 const BINARY_VERSION: u32 = 1;
 
 /// numpy's default percentile (linear interpolation between closest ranks), found by selection;
@@ -518,7 +383,14 @@ pub fn select_percentile(values: &mut [f64], q: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::qd::map_file::TextMap;
     use proptest::prelude::*;
+
+    /// Inserts in the niche of `descriptor`, as the engine does after locating it.
+    fn insert(a: &mut Archive, genome: &[f64], performance: f64, descriptor: &[f64]) -> Insertion {
+        let niche = a.centroids().niche_of(descriptor);
+        a.insert_in(niche, genome, performance, descriptor)
+    }
 
     fn grid() -> Arc<Centroids> {
         // Four niches at the corners of a unit square's inner grid.
@@ -532,23 +404,26 @@ mod tests {
     fn one_elite_per_niche_and_never_a_worse_one() {
         let mut a = Archive::new(grid(), 3);
         assert_eq!(
-            a.insert(&[0.1, 0.2, 0.3], 1.0, &[0.2, 0.3]),
+            insert(&mut a, &[0.1, 0.2, 0.3], 1.0, &[0.2, 0.3]),
             Insertion::Added
         );
         assert_eq!(
-            a.insert(&[0.4, 0.5, 0.6], 1.0, &[0.3, 0.2]),
+            insert(&mut a, &[0.4, 0.5, 0.6], 1.0, &[0.3, 0.2]),
             Insertion::Rejected,
             "equal is not better"
         );
         assert_eq!(
-            a.insert(&[0.4, 0.5, 0.6], 0.5, &[0.1, 0.1]),
+            insert(&mut a, &[0.4, 0.5, 0.6], 0.5, &[0.1, 0.1]),
             Insertion::Rejected
         );
         assert_eq!(
-            a.insert(&[0.7, 0.8, 0.9], 2.0, &[0.1, 0.4]),
+            insert(&mut a, &[0.7, 0.8, 0.9], 2.0, &[0.1, 0.4]),
             Insertion::Replaced
         );
-        assert_eq!(a.insert(&[0.0; 3], -1.0, &[0.9, 0.9]), Insertion::Added);
+        assert_eq!(
+            insert(&mut a, &[0.0; 3], -1.0, &[0.9, 0.9]),
+            Insertion::Added
+        );
         assert_eq!(a.len(), 2);
         let e = a.elite(0).unwrap();
         assert_eq!(
@@ -568,7 +443,7 @@ mod tests {
             (2.0, [0.2, 0.8]),
             (3.0, [0.8, 0.8]),
         ] {
-            a.insert(&[0.5], p, &d);
+            insert(&mut a, &[0.5], p, &d);
         }
         let s = a.stats();
         // numpy: percentile([1,2,3,4], 5) = 1.15, 95 -> 3.85, median 2.5
@@ -580,30 +455,9 @@ mod tests {
     }
 
     #[test]
-    fn reads_a_map_as_the_papers_code_writes_it() {
-        // pymap_elites writes str(x) + ' ' per value: Python reprs, a trailing space, 45 columns.
-        let text = include_str!("../../tests/data/pymap_elites_archive.dat");
-        let map = TextMap::parse(text, 6, "fixture").unwrap();
-        assert_eq!((map.elites.len(), map.genome_len), (3, 32));
-        assert_eq!(map.elites[0].performance, 1.4158431202173233);
-        assert_eq!(map.centroids[1][0], 0.5012239512334509);
-        assert_eq!(map.elites[2].descriptor[5], 1e-05);
-        assert_eq!(map.elites[2].genome[31], 0.9999999999999999);
-    }
-
-    #[test]
-    fn text_errors_name_the_line() {
-        let err = TextMap::parse("1 0.5 0.5 0.5 0.5 0.1\n1 0.5\n", 2, "m.dat").unwrap_err();
-        assert_eq!(
-            err.to_string(),
-            "archive m.dat, line 2: 2 columns where the first line has 6"
-        );
-    }
-
-    #[test]
     fn binary_refuses_corruption() {
         let mut a = Archive::new(grid(), 2);
-        a.insert(&[0.3, 0.4], 0.7, &[0.6, 0.6]);
+        insert(&mut a, &[0.3, 0.4], 0.7, &[0.6, 0.6]);
         let mut bytes = a.to_binary();
         let back = Archive::from_binary(&bytes, "a.bin").unwrap();
         assert_eq!(back.to_text(), a.to_text());
@@ -629,7 +483,7 @@ mod tests {
             let mut a = Archive::new(grid(), 3);
             for (p, x, y, g) in &entries {
                 if p.is_finite() {
-                    a.insert(g, *p, &[*x, *y]);
+                    insert(&mut a, g, *p, &[*x, *y]);
                 }
             }
             let text = a.to_text();

@@ -455,10 +455,12 @@ mod tests {
             let genomes = engine.breed();
             let results = task.evaluate(&genomes);
             for (i, genome) in genomes.chunks(4).enumerate() {
-                by_descriptor.insert(
+                let descriptor = &results.descriptors[2 * i..2 * i + 2];
+                by_descriptor.insert_in(
+                    c.niche_of(descriptor),
                     genome,
                     results.performance[i],
-                    &results.descriptors[2 * i..2 * i + 2],
+                    descriptor,
                 );
             }
             let located = results.locate(&c);

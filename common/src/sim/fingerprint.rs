@@ -2,7 +2,7 @@
 //! evaluation. Two workers with the same fingerprint give bit-identical results, so a master can
 //! refuse one whose build or platform would silently change a map.
 
-use super::{Mode, SimSettings, Simulator};
+use super::{Mode, Simulator};
 use crate::hexapod::gaits::ReferenceGait;
 use crate::util::hash::Fnv1a;
 use std::fmt;
@@ -32,13 +32,8 @@ impl fmt::Display for Fingerprint {
 impl Simulator {
     /// Runs the reference evaluation (1 s of the tripod with these settings) and fingerprints it.
     pub fn fingerprint(&self) -> Fingerprint {
-        let reference = Simulator {
-            settings: SimSettings {
-                duration: 1.0,
-                ..self.settings.clone()
-            },
-            ..self.clone()
-        };
+        let mut reference = self.clone();
+        reference.settings.duration = 1.0;
         let e = reference.evaluate(&ReferenceGait::Tripod.genome(), Mode::MapBuilding);
         let mut hash = Fnv1a::new();
         hash.write(format!("{:?}", self.settings).as_bytes());
@@ -60,6 +55,7 @@ impl Simulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::SimSettings;
 
     #[test]
     fn the_pinned_rapier_version_is_the_one_reported() {

@@ -6,6 +6,7 @@
 //! simulator (`common/tests/data/paper_simulator_sample.tsv`). Each file says how it was made.
 
 use super::*;
+use crate::hexapod::genome::Genome;
 use crate::util::parallel::{cores, map_on_cores};
 
 /// One genome and how its walk ended in the other simulator.
@@ -66,10 +67,22 @@ impl Agreement {
     fn assert_goals(&self, duty_goal: f64) {
         let n = self.cases;
         assert!(Self::share(self.same_class, n) >= 0.98, "{self:?}");
-        assert!(Self::share(self.same_step, self.both_collided) >= 0.95, "{self:?}");
-        assert!(Self::share(self.same_speed, self.both_walked) >= 0.99, "{self:?}");
-        assert!(Self::share(self.same_duty, self.both_walked) >= duty_goal, "{self:?}");
-        assert!(self.both_collided >= 50 && self.both_walked >= 50, "{self:?}");
+        assert!(
+            Self::share(self.same_step, self.both_collided) >= 0.95,
+            "{self:?}"
+        );
+        assert!(
+            Self::share(self.same_speed, self.both_walked) >= 0.99,
+            "{self:?}"
+        );
+        assert!(
+            Self::share(self.same_duty, self.both_walked) >= duty_goal,
+            "{self:?}"
+        );
+        assert!(
+            self.both_collided >= 50 && self.both_walked >= 50,
+            "{self:?}"
+        );
     }
 
     /// Genomes that walk here but collide there, less the reverse, as a share of the walks
@@ -131,9 +144,7 @@ fn bred_offspring_end_their_walk_as_they_end_it_in_the_reference() {
 
 #[test]
 fn genomes_end_their_walk_as_they_end_it_in_the_papers_own_simulator() {
-    let cases = expected(include_str!(
-        "../../tests/data/paper_simulator_sample.tsv"
-    ));
+    let cases = expected(include_str!("../../tests/data/paper_simulator_sample.tsv"));
     assert_eq!(cases.len(), 442);
     let a = agreement(&cases);
     a.assert_goals(0.90);

@@ -83,14 +83,17 @@ impl Default for SimSettings {
 /// The longest walk a caller may ask for, s: an hour of simulated walking.
 pub const MAX_DURATION: f64 = 3600.0;
 
+/// A walk length outside (0, [`MAX_DURATION`]] seconds.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("the duration must be more than 0 and at most {MAX_DURATION} seconds, not {0}")]
+pub struct DurationError(pub f64);
+
 impl SimSettings {
     /// The default settings with walks of `duration` seconds, which must be positive and at
     /// most [`MAX_DURATION`] (a caller's value: the Python package, the batch service).
-    pub fn walking(duration: f64) -> Result<SimSettings, String> {
+    pub fn walking(duration: f64) -> Result<SimSettings, DurationError> {
         if !(duration > 0.0 && duration <= MAX_DURATION) {
-            return Err(format!(
-                "the duration must be more than 0 and at most {MAX_DURATION} seconds, not {duration}"
-            ));
+            return Err(DurationError(duration));
         }
         Ok(SimSettings {
             duration,

@@ -1,10 +1,12 @@
 //! Fidelity and behaviour tests of the simulated robot against the reference simulator's numbers.
 
 use super::reference::TRIPOD_SPEED;
+use super::world::World;
 use super::*;
 use crate::hexapod::damage::FailedLegs;
 use crate::hexapod::gaits::ReferenceGait;
-use crate::hexapod::genome::GaitParams;
+use crate::hexapod::genome::{GaitParams, Genome};
+use crate::hexapod::robot::{JointKind, RobotModel, LEG_COUNT};
 
 fn simulator(duration: f64) -> Simulator {
     Simulator::new(SimSettings {
@@ -239,14 +241,4 @@ fn a_joint_driven_past_its_limit_is_held_at_it() {
         q > limit - 0.05,
         "tibia of leg 1 at {q:.4} rad, not pressed against {limit:.4}"
     );
-}
-
-#[test]
-fn one_simulator_per_duration() {
-    let walkers = Walkers::default();
-    let a = walkers.get(2.0).unwrap();
-    assert!(Arc::ptr_eq(&a, &walkers.get(2.0).unwrap()));
-    assert_eq!(a.settings.duration, 2.0);
-    assert_eq!(walkers.get(3.0).unwrap().settings.duration, 3.0);
-    assert!(walkers.get(-1.0).unwrap_err().contains("duration"));
 }

@@ -5,10 +5,10 @@
 use super::access::AccessArgs;
 use crate::net::{serve, status};
 use crate::run::progress::CvtReporter;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
-use gaitmap_common::qd::archive::{MapFile, TextMap};
 use gaitmap_common::qd::cvt::{reference_file_name, Centroids, CvtParams};
+use gaitmap_common::qd::map_file::MapFile;
 use gaitmap_common::qd::quality;
 use gaitmap_common::qd::variation::Variation;
 use gaitmap_common::util::files;
@@ -89,7 +89,7 @@ pub struct QualityArgs {
     /// The centroid file the maps were built on.
     #[arg(long)]
     centroids: PathBuf,
-    /// Archive files in the reference text format (one per map).
+    /// The maps: text maps (numbered by --centroids) or binary archives built on that CVT.
     #[arg(required = true)]
     maps: Vec<PathBuf>,
     /// Write the CSV here instead of standard output.
@@ -196,10 +196,19 @@ pub(super) fn quality(args: &QualityArgs) -> Result<()> {
     let mut names = Vec::new();
     let mut maps = Vec::new();
     for path in &args.maps {
-        let map = TextMap::load(path, centroids.dim)?;
-        maps.push(quality::niche_performances(
-            &map.into_archive(centroids.clone()),
-        ));
+        let map = MapFile::open(path, Some(centroids.clone()), centroids.dim)?.archive;
+        let own = map.centroids();
+        if own.len() != centroids.len()
+            || (0..own.len()).any(|i| own.centroid(i) != centroids.centroid(i))
+        {
+            bail!(
+                "{} was built on another CVT than {} ({} niches)",
+                path.display(),
+                args.centroids.display(),
+                own.len()
+            );
+        }
+        maps.push(quality::niche_performances(&map));
         names.push(path.display().to_string());
     }
     let q = quality::map_quality(&maps)?;
@@ -214,10 +223,11 @@ pub(super) fn progress(args: &ProgressArgs) -> Result<()> {
 }
 
 pub(super) fn offspring(args: &OffspringArgs) -> Result<()> {
-    let genomes: Vec<Vec<f64>> = match MapFile::read(&args.map, args.dim)? {
-        MapFile::Binary(archive) => archive.elites().map(|e| e.genome).collect(),
-        MapFile::Text(map) => map.elites.into_iter().map(|e| e.genome).collect(),
-    };
+    let genomes: Vec<Vec<f64>> = MapFile::open(&args.map, None, args.dim)?
+        .archive
+        .elites()
+        .map(|e| e.genome)
+        .collect();
     if genomes.is_empty() {
         anyhow::bail!(
             "the map {} holds no elite to breed from",

@@ -4,9 +4,8 @@
 
 use crate::batches::{BatchQueue, Batches};
 use crate::net::evaluation::WireIntake;
-use gaitmap_common::hexapod::damage::FailedLegs;
-use gaitmap_common::hexapod::genome::{Genome, GENOME_LEN};
-use gaitmap_common::qd::engine::Results;
+use gaitmap_common::hexapod::genome::GENOME_LEN;
+use gaitmap_common::sim::walk::{self, Walk, Walks};
 use gaitmap_common::sim::SimSettings;
 use gaitmap_proto as pb;
 use gaitmap_proto::MAX_GENOMES_PER_BATCH;
@@ -18,13 +17,16 @@ impl WireIntake for Batches {
     fn walk(&self, generation: u64) -> Option<pb::WalkSettings> {
         Batches::walk(self, generation)
     }
-    fn returned(chunk: pb::ChunkResults) -> crate::batches::Walks {
-        crate::batches::Walks {
-            results: Results {
-                performance: chunk.performance,
-                descriptors: chunk.descriptors,
-            },
-            endings: chunk.endings,
+    fn returned(chunk: pb::ChunkResults) -> Walks {
+        Walks {
+            performance: chunk.performance,
+            descriptors: chunk.descriptors,
+            // A negative ending is no ending: the intake's check refuses it.
+            endings: chunk
+                .endings
+                .into_iter()
+                .map(|e| usize::try_from(e).unwrap_or(usize::MAX))
+                .collect(),
             stop_steps: chunk.stop_steps,
         }
     }
@@ -36,34 +38,25 @@ pub struct BatchService {
     pub queue: Arc<BatchQueue>,
 }
 
-/// Why `request` cannot be walked, in the words of the command line: the genomes' length and
-/// genes, the failed legs, the duration. The walk settings default to the map-building walk
-/// of 5 s.
-pub fn check(request: &pb::EvaluateRequest) -> Result<pb::WalkSettings, String> {
-    let genes = &request.genomes;
-    if genes.len() % GENOME_LEN != 0 {
-        return Err(format!(
-            "{} values are not whole genomes of {GENOME_LEN} genes",
-            genes.len()
-        ));
-    }
-    let n = genes.len() / GENOME_LEN;
+/// Why `request` cannot be walked, in the words of the command line (the wire's batch limit,
+/// then `sim::walk`'s checks of the genomes, the failed legs and the duration). The walk
+/// settings default to the map-building walk of 5 s.
+pub fn check(request: &pb::EvaluateRequest) -> Result<pb::WalkSettings, Status> {
+    let refused = |why: walk::WalkError| Status::invalid_argument(why.to_string());
+    let n = request.genomes.len() / GENOME_LEN;
     if n > MAX_GENOMES_PER_BATCH {
-        return Err(format!(
+        return Err(Status::invalid_argument(format!(
             "{n} genomes in one call: send at most {MAX_GENOMES_PER_BATCH} per call"
-        ));
+        )));
     }
-    for (i, genome) in genes.chunks(GENOME_LEN).enumerate() {
-        Genome::new(genome).map_err(|e| format!("genome {i}: {e}"))?;
-    }
-    let walk = request.walk.clone().unwrap_or(pb::WalkSettings {
+    walk::genomes(&request.genomes).map_err(refused)?;
+    let settings = request.walk.clone().unwrap_or(pb::WalkSettings {
         failed_legs: Vec::new(),
         duration_s: SimSettings::default().duration,
     });
-    let legs: Vec<usize> = walk.failed_legs.iter().map(|&l| l as usize).collect();
-    FailedLegs::checked(&legs)?;
-    SimSettings::walking(walk.duration_s)?;
-    Ok(walk)
+    let legs: Vec<usize> = settings.failed_legs.iter().map(|&l| l as usize).collect();
+    Walk::checked(&legs, settings.duration_s).map_err(refused)?;
+    Ok(settings)
 }
 
 #[tonic::async_trait]
@@ -73,7 +66,7 @@ impl pb::batches_server::Batches for BatchService {
         request: Request<pb::EvaluateRequest>,
     ) -> Result<Response<pb::EvaluateReply>, Status> {
         let request = request.into_inner();
-        let walk = check(&request).map_err(Status::invalid_argument)?;
+        let walk = check(&request)?;
         if request.genomes.is_empty() {
             return Ok(Response::new(pb::EvaluateReply::default()));
         }
@@ -83,9 +76,9 @@ impl pb::batches_server::Batches for BatchService {
             .await
             .map_err(|_| Status::unavailable("the master is stopping: send the batch again"))?;
         Ok(Response::new(pb::EvaluateReply {
-            performance: walks.results.performance,
-            descriptors: walks.results.descriptors,
-            endings: walks.endings,
+            performance: walks.performance,
+            descriptors: walks.descriptors,
+            endings: walks.endings.into_iter().map(|e| e as i32).collect(),
             stop_steps: walks.stop_steps,
         }))
     }
@@ -137,12 +130,15 @@ mod tests {
         ];
         for (request, expected) in cases {
             let error = check(&request).unwrap_err();
-            assert!(error.contains(expected), "{error:?} lacks {expected:?}");
+            assert!(
+                error.message().contains(expected),
+                "{error:?} lacks {expected:?}"
+            );
         }
         let mut bad_gene = ok;
         bad_gene[GENOME_LEN + 3] = 1.5;
         let error = check(&request(bad_gene, vec![], 5.0)).unwrap_err();
-        assert!(error.starts_with("genome 1: "), "{error}");
+        assert!(error.message().starts_with("genome 1: "), "{error}");
     }
 
     #[test]

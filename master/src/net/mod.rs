@@ -9,7 +9,7 @@ pub mod auth;
 pub mod batches;
 pub mod evaluation;
 pub mod http;
-pub mod limits;
+pub mod open_files;
 pub mod serve;
 pub mod server;
 pub mod source;

@@ -7,8 +7,9 @@ use crate::run::live::ProgressPoint;
 use anyhow::{bail, Result};
 use gaitmap_common::hexapod::genome::GENOME_LEN;
 use gaitmap_common::hexapod::robot::LEG_COUNT;
-use gaitmap_common::qd::archive::{Archive, MapFile};
+use gaitmap_common::qd::archive::Archive;
 use gaitmap_common::qd::cvt::Centroids;
+use gaitmap_common::qd::map_file::MapFile;
 use gaitmap_common::qd::quality::parse_log;
 use gaitmap_rundir::config::{RunConfig, Task};
 use std::net::SocketAddr;
@@ -19,17 +20,16 @@ use std::time::Duration;
 
 /// Loads a map: the binary archive format, or the reference text format with its centroid file.
 pub fn load_map(map: &Path, centroids: Option<&Path>) -> Result<Archive> {
-    // A text map's descriptors have the dimension of its centroids; a binary one knows its own.
     let centroids = centroids.map(Centroids::load).transpose()?.map(Arc::new);
-    let dim = centroids.as_ref().map_or(LEG_COUNT, |c| c.dim);
-    match (MapFile::read(map, dim)?, centroids) {
-        (MapFile::Binary(archive), _) => Ok(archive),
-        (MapFile::Text(text), Some(centroids)) => Ok(text.into_archive(centroids)),
-        (MapFile::Text(_), None) => bail!(
+    let opened = MapFile::open(map, centroids, LEG_COUNT)?;
+    if !opened.whole_cvt {
+        // Served niches are CVT numbers (the page draws them, clients replay them by number).
+        bail!(
             "{} is a text map: give its centroid file with --centroids (centroids_{{k}}_{{dim}}.dat)",
             map.display()
-        ),
+        );
     }
+    Ok(opened.archive)
 }
 
 /// The map file `map` (numbered by `centroids` if it is a text map) with what the run

@@ -75,7 +75,7 @@ impl Services {
 /// Starts serving `services` on `addr` (binding before returning, so a taken port is reported
 /// here), with `access`'s TLS identity if it has one.
 pub fn spawn(addr: SocketAddr, services: Services, access: Access) -> Result<Server> {
-    crate::net::limits::raise_open_file_limit();
+    crate::net::open_files::raise_open_file_limit();
     let mut builder = tonic::transport::Server::builder();
     if let Some(tls) = access.tls {
         let identity = tonic::transport::Identity::from_pem(tls.certificate, tls.key);
