@@ -40,36 +40,62 @@ AFTER_BATCHES = [0, 1, 2, 5, 10]
 SECONDS_PER_5S = 5.0
 
 
+# The paper's map-building code scores a gait that is infeasible or collides with a fixed
+# fitness and a descriptor of zeros, and its archive keeps that as an elite: the first batch
+# puts one "failure elite" in the niche nearest the all-zero descriptor, and nothing better
+# lands there in the logs' span. Its published logs count it among the filled niches and in
+# the mean: fitness -1 m per 5 s in the 20,000-niche logs (an older evaluate_gait), 0 in the
+# 40,000-niche logs 11-16 (the one the paper's repository has now). gaitmap keeps no elite for
+# a walk that failed, so the report takes that elite out of the paper's figures (and keeps
+# the paper's own switch to offspring, which counted it).
+FAILURE_FITNESS = {20000: -1.0, 40000: 0.0}
+
+
 def read_log(path):
-    """(evaluations, filled niches, max m/s, mean m/s) per batch of a log.dat."""
+    """(evaluations, filled niches, max m/s, mean m/s, filled niches as the run counted them for
+    its switch to offspring) per batch of a gaitmap log.dat."""
     rows = []
     with open(path) as f:
         for line in f:
             fields = line.split()
             if fields:
                 rows.append((int(fields[0]), int(fields[1]),
-                             float(fields[2]) / SECONDS_PER_5S, float(fields[3]) / SECONDS_PER_5S))
+                             float(fields[2]) / SECONDS_PER_5S, float(fields[3]) / SECONDS_PER_5S,
+                             int(fields[1])))
     return rows
 
 
+def without_failure_elite(filled, top, avg, failure):
+    """A paper log row's (filled, max, mean) in m per 5 s without its failure elite (None for a
+    figure of no elite, or a max the failure elite may hide)."""
+    walkers = filled - 1
+    if walkers < 1:
+        return walkers, None, None
+    mean = (filled * avg - failure) / walkers
+    return walkers, (None if top <= failure else top), mean
+
+
 def read_paper_logs(path):
-    """{size: {log number: rows}} of the paper's logs, rows as read_log's (a -1 max or mean,
-    before any genome completed, becomes None)."""
+    """{size: {log number: rows}} of the paper's logs, rows as read_log's, the failure elite
+    taken out of the first four figures and kept in the fifth (the paper's switch counted it)."""
     logs = {}
     with open(path) as f:
         for line in f:
             if line.startswith("#") or line.startswith("size"):
                 continue
             size, log, evals, filled, top, avg = line.rstrip("\n").split("\t")
-            speed = lambda v: None if float(v) == -1 else float(v) / SECONDS_PER_5S
-            logs.setdefault(int(size), {}).setdefault(int(log), []).append(
-                (int(evals), int(filled), speed(top), speed(avg)))
+            size, filled = int(size), int(filled)
+            walkers, top, avg = without_failure_elite(filled, float(top), float(avg), FAILURE_FITNESS[size])
+            speed = lambda v: None if v is None else v / SECONDS_PER_5S
+            logs.setdefault(size, {}).setdefault(int(log), []).append(
+                (int(evals), walkers, speed(top), speed(avg), filled))
     return {size: {log: sorted(rows) for log, rows in by_log.items()} for size, by_log in logs.items()}
 
 
 def random_phase_end(rows, niches):
-    """The index of the first batch with more than 1 % of the niches filled, or None."""
-    return next((i for i, row in enumerate(rows) if row[1] > 0.01 * niches), None)
+    """The index of the first batch with more than 1 % of the niches filled, as the run counted
+    them (the last figure of a row), or None."""
+    return next((i for i, row in enumerate(rows) if row[4] > 0.01 * niches), None)
 
 
 def at_evaluations(rows, evaluations):

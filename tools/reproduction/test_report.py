@@ -7,6 +7,7 @@ import tempfile
 import unittest
 from pathlib import Path
 
+import paper_maps
 import report
 import stats
 
@@ -58,6 +59,21 @@ class PaperFigures(unittest.TestCase):
         speed = report.weighted(report.PAPER_SPEED["small"], ["S1", "S2", "S3"])
         self.assertAlmostEqual(speed, (6 * 0.482 + 3 * 0.480 + 6 * 0.425) / 15)
         self.assertEqual(round(speed, 3), 0.459)
+
+
+class PaperLogsWithoutTheFailureElite(unittest.TestCase):
+    def test_the_failure_elite_leaves_the_count_and_the_mean(self):
+        # Three elites, one of them the failure elite at -1: the others walked 0.4 and 0.1.
+        filled, top, mean = paper_maps.without_failure_elite(3, 0.4, (0.4 + 0.1 - 1.0) / 3, -1.0)
+        self.assertEqual((filled, top), (2, 0.4))
+        self.assertAlmostEqual(mean, 0.25)
+
+    def test_the_failure_elite_alone_is_no_figure_and_may_hide_a_lower_max(self):
+        self.assertEqual(paper_maps.without_failure_elite(1, -1.0, -1.0, -1.0), (0, None, None))
+        # A failure elite at 0 above walkers that went backwards hides their max.
+        filled, top, mean = paper_maps.without_failure_elite(3, 0.0, -0.1, 0.0)
+        self.assertEqual((filled, top), (2, None))
+        self.assertAlmostEqual(mean, -0.15)
 
 
 class MapsNeeded(unittest.TestCase):
