@@ -9,6 +9,8 @@ pub mod report;
 mod request;
 mod scenario;
 mod single;
+mod start;
 
 pub use log::EvaluatorKind;
-pub use request::{run, Request};
+pub use request::Request;
+pub use start::run;

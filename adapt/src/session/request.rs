@@ -1,9 +1,7 @@
-//! What a session is to do, as the command line asked it, and which kind of session runs it.
+//! What a session is to do, as the command line asked it.
 
 use super::log::EvaluatorKind;
-use super::{scenario, single};
 use crate::map_source::MapSource;
-use anyhow::{bail, Result};
 use gaitmap_common::hexapod::damage::{FailedLegs, Scenario};
 use gaitmap_common::mboa::{MboaSettings, Preset};
 use std::path::PathBuf;
@@ -35,21 +33,4 @@ pub struct Request {
     pub replay: Option<PathBuf>,
     /// Threads for a scenario.
     pub threads: usize,
-}
-
-/// Runs a session (or a scenario's sessions) and prints the report.
-pub fn run(args: &Request) -> Result<()> {
-    if !(args.duration.is_finite() && args.duration > 0.0) {
-        bail!(
-            "--duration is {}: it must be a positive number of seconds",
-            args.duration
-        );
-    }
-    if let Some(scenario) = args.scenario {
-        if args.evaluator == EvaluatorKind::Manual {
-            bail!("--scenario runs simulated sessions; for a real robot give --failed-legs");
-        }
-        return scenario::run(args, scenario);
-    }
-    single::run(args)
 }

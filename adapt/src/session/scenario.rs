@@ -2,8 +2,8 @@
 //! cores, and their table.
 
 use super::report::SessionReport;
+use super::request::Request;
 use super::single::simulator;
-use super::Request;
 use anyhow::Result;
 use gaitmap_common::hexapod::damage::Scenario;
 use gaitmap_common::hexapod::gaits::ReferenceGait;

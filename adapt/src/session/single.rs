@@ -3,7 +3,7 @@
 
 use super::log::{self, EvaluatorKind, Header, LogRecord, SessionLog, TrialRecord};
 use super::report::SessionReport;
-use super::Request;
+use super::request::Request;
 use crate::manual::Operator;
 use crate::replay::write_replay;
 use anyhow::{bail, Result};

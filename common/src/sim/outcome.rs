@@ -1,7 +1,7 @@
 //! What one evaluation gives: the performance, the behaviour descriptor and how the walk ended,
 //! with the outcome classes the command line, the Python package and the fidelity tools count.
 
-use super::Part;
+use super::parts::Part;
 use crate::hexapod::controller::Infeasible;
 use crate::hexapod::robot::LEG_COUNT;
 use std::fmt;

@@ -3,8 +3,9 @@
 
 use super::hulls::Hulls;
 use super::outcome::{failed, Evaluation, Termination};
+use super::parts::Part;
+use super::settings::SimSettings;
 use super::world::{LinkShape, World};
-use super::{Part, SimSettings};
 use crate::hexapod::controller::{GaitController, SAMPLES_PER_CYCLE};
 use crate::hexapod::genome::Genome;
 use crate::hexapod::robot::{JointKind, ModelError, RobotModel, JOINTS_PER_LEG, LEG_COUNT};

@@ -2,8 +2,9 @@
 //! batch service through its workers): the checks a batch and its walk settings pass, in the
 //! command line's words; one simulator per walk length; and the walks, with how each ended.
 
-use super::settings::DurationError;
-use super::{Evaluation, Mode, SimSettings, Simulator};
+use super::outcome::Evaluation;
+use super::settings::{DurationError, SimSettings};
+use super::simulator::{Mode, Simulator};
 use crate::hexapod::damage::{FailedLegs, LegsError};
 use crate::hexapod::genome::{Genome, GenomeError, GENOME_LEN};
 use crate::hexapod::robot::ModelError;

@@ -1,8 +1,8 @@
 //! Centroid files: the reference `centroids_{k}_{dim}.dat` text format, and a cache whose file
 //! name carries every parameter that changes the result.
 
+use super::centroids::Centroids;
 use super::kmeans::{CvtParams, CvtProgress};
-use super::Centroids;
 use crate::util::files::write_atomic;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
