@@ -15,7 +15,7 @@ use gaitmap_common::hexapod::genome::GENOME_LEN;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_common::sim::SimSettings;
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -47,9 +47,7 @@ pub fn serve(
         "evaluation backend on {listen}: start workers with `gaitmap-worker --master http://{listen}`, \
          send batches with gaitmap.Cluster; stop with Ctrl-C"
     );
-    while !stop.load(Ordering::SeqCst) {
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    server::wait_for_stop(stop);
     coordinator.finish();
     // Workers still polling hear that the backend is going before the server does.
     server.shutdown_after(Duration::from_secs(1));

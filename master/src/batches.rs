@@ -7,9 +7,8 @@
 use crate::coordinator::{Coordinator, Intake};
 use crate::dispatch::{check_results, Collected};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
-use gaitmap_common::sim::walk::Walks;
+use gaitmap_common::sim::walk::{Walk, Walks};
 use gaitmap_common::sim::OUTCOMES;
-use gaitmap_proto as pb;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 use tokio::sync::oneshot;
@@ -39,17 +38,17 @@ impl Collected for Walks {
 /// batch's walk settings travel with its chunks.
 #[derive(Default)]
 pub struct Batches {
-    walks: Mutex<HashMap<u64, pb::WalkSettings>>,
+    walks: Mutex<HashMap<u64, Walk>>,
 }
 
 impl Batches {
-    fn walks(&self) -> MutexGuard<'_, HashMap<u64, pb::WalkSettings>> {
+    fn walks(&self) -> MutexGuard<'_, HashMap<u64, Walk>> {
         self.walks.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// How to walk the chunks of batch `generation`, while it is in flight.
-    pub fn walk(&self, generation: u64) -> Option<pb::WalkSettings> {
-        self.walks().get(&generation).cloned()
+    pub fn walk(&self, generation: u64) -> Option<Walk> {
+        self.walks().get(&generation).copied()
     }
 }
 
@@ -103,7 +102,7 @@ impl BatchQueue {
 
     /// Queues `genomes` (flat, checked by the caller) to be walked with `walk`; the receiver
     /// gets their walks in genome order, or nothing when the master stops first.
-    pub fn submit(&self, genomes: Vec<f64>, walk: pb::WalkSettings) -> oneshot::Receiver<Walks> {
+    pub fn submit(&self, genomes: Vec<f64>, walk: Walk) -> oneshot::Receiver<Walks> {
         let (send, receive) = oneshot::channel();
         // Numbered and dispatched under one lock, so batches start in the order of their
         // numbers and the collector meets them in that order.
@@ -152,13 +151,18 @@ mod tests {
         )))
     }
 
+    /// The map-building walk of 5 s.
+    fn map_building() -> Walk {
+        Walk::checked(&[], 5.0).unwrap()
+    }
+
     /// Walks whose performance is each genome's first gene, so the order is visible.
     fn walks_of(genomes: &[f64]) -> Walks {
         let n = genomes.len() / 2;
         Walks {
             performance: genomes.chunks(2).map(|g| g[0]).collect(),
             descriptors: vec![0.5; n * LEG_COUNT],
-            endings: vec![pb::Ending::Collided as usize; n],
+            endings: vec![OUTCOMES.iter().position(|&o| o == "collided").unwrap(); n],
             stop_steps: (0..n as i64).collect(),
         }
     }
@@ -170,11 +174,8 @@ mod tests {
         let worker = c.join("w", 1, PROTOCOL_VERSION, "this build").unwrap();
         let first_genomes: Vec<f64> = (0..14).map(f64::from).collect();
         let second_genomes: Vec<f64> = (100..104).map(f64::from).collect();
-        let damaged = pb::WalkSettings {
-            failed_legs: vec![2],
-            duration_s: 3.0,
-        };
-        let first = q.submit(first_genomes.clone(), pb::WalkSettings::default());
+        let damaged = Walk::checked(&[2], 3.0).unwrap();
+        let first = q.submit(first_genomes.clone(), map_building());
         let second = q.submit(second_genomes.clone(), damaged.clone());
         let leases = c.lease(worker, 10).0;
         assert_eq!(leases.len(), 3 + 1, "7 genomes in chunks of 3, then 2");
@@ -203,7 +204,7 @@ mod tests {
         let q = queue();
         let c = q.coordinator().clone();
         let worker = c.join("w", 1, PROTOCOL_VERSION, "this build").unwrap();
-        let _waiting = q.submit(vec![0.5; 2], pb::WalkSettings::default());
+        let _waiting = q.submit(vec![0.5; 2], map_building());
         let lease = c.lease(worker, 1).0.remove(0);
         let mut no_endings = walks_of(&lease.genomes);
         no_endings.endings.clear();
@@ -222,7 +223,7 @@ mod tests {
     #[test]
     fn a_caller_waiting_when_the_master_stops_hears_it() {
         let q = queue();
-        let waiting = q.submit(vec![0.5; 2], pb::WalkSettings::default());
+        let waiting = q.submit(vec![0.5; 2], map_building());
         q.coordinator().finish();
         assert!(waiting.blocking_recv().is_err());
     }

@@ -4,7 +4,7 @@
 
 use crate::net::auth::Access;
 use crate::net::evaluation::EvaluationService;
-use crate::net::source::MapSource;
+use crate::net::source::MapToServe;
 use crate::net::{http, server};
 use crate::run::{Outcome, Prepared};
 use anyhow::Result;
@@ -30,7 +30,7 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
         let addr = http::spawn(
             addr,
             http::Sources {
-                map: MapSource::Run(run.map().clone()),
+                map: MapToServe::Run(run.map().clone()),
                 run: Some(http::RunSources {
                     coordinator: run.coordinator().clone(),
                     evaluations_at_start: run.evaluations_at_start(),
@@ -52,7 +52,7 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
                     task: config.task,
                     duration: config.duration,
                 })
-                .archive(MapSource::Run(run.map().clone()), config.to_toml());
+                .archive(MapToServe::Run(run.map().clone()), config.to_toml());
             Some(server::spawn(addr, offered, services.access.clone())?)
         }
         None => None,

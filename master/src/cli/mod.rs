@@ -2,8 +2,9 @@
 //! config, and what each subcommand does with the library.
 
 mod access;
+mod map_tools;
 mod run;
-mod tools;
+mod serving;
 
 use clap::{Parser, Subcommand};
 use std::sync::atomic::AtomicBool;
@@ -43,37 +44,37 @@ pub enum Command {
     #[command(
         after_help = "Example:\n  gaitmap-master status http://127.0.0.1:50051\n\nThe token, if the master has one, comes from GAITMAP_TOKEN or --token-file."
     )]
-    Status(tools::StatusArgs),
+    Status(serving::StatusArgs),
     /// Serve a finished map through the archive service (for remote adaptation clients).
     #[command(
         after_help = "Examples:\n  gaitmap-master serve runs/20k-1/archive_40001430.dat --centroids runs/20k-1/centroids_20000_6.dat\n  gaitmap-master serve map.bin --listen 0.0.0.0:50051     # needs GAITMAP_TOKEN or --insecure"
     )]
-    Serve(tools::ServeArgs),
+    Serve(serving::ServeArgs),
     /// Walk an outside optimizer's genomes (gaitmap.Cluster in Python) on remote workers.
     #[command(
         after_help = "Examples:\n  gaitmap-master backend --listen 127.0.0.1:50051\n  gaitmap-master backend --listen 0.0.0.0:50051   # needs GAITMAP_TOKEN or --insecure\n\nWorkers join with `gaitmap-worker --master http://HOST:50051`; a batch sent over the Batches\nservice is cut into chunks of 10 and leased to them as a map's generations are, and comes back\nwhole and in order, also when a worker dies mid-batch. No map is built."
     )]
-    Backend(tools::BackendArgs),
+    Backend(serving::BackendArgs),
     /// Compute CVT centroids and write them in the reference format.
     #[command(
         after_help = "Example:\n  gaitmap-master cvt --niches 20000 --samples 1000000 --out centroids_20000_6.dat"
     )]
-    Cvt(tools::CvtArgs),
+    Cvt(map_tools::CvtArgs),
     /// Quality metrics of maps of one size (global performance, reliability, precision, coverage) as CSV.
     #[command(
         after_help = "Example:\n  gaitmap-master quality --centroids runs/20k-1/centroids_20000_6.dat runs/20k-*/archive_40001430.dat"
     )]
-    Quality(tools::QualityArgs),
+    Quality(map_tools::QualityArgs),
     /// Children of a map's elites, bred with the paper's operator (SBX, eta 10), one genome a line.
     #[command(
         after_help = "Example:\n  gaitmap-master offspring runs/20k-2/archive_499510.dat --count 1000 --seed 1 --out offspring.csv\n\nEach child's two parents are drawn uniformly from the map's elites, as a run's generation\nafter the random phase draws them; `gaitmap-adapt batch` evaluates the file."
     )]
-    Offspring(tools::OffspringArgs),
+    Offspring(map_tools::OffspringArgs),
     /// A map's progress over evaluations (max and mean speed, filled share) from its log.dat, as CSV.
     #[command(
         after_help = "Example:\n  gaitmap-master progress --niches 20000 runs/20k-1/log.dat"
     )]
-    Progress(tools::ProgressArgs),
+    Progress(map_tools::ProgressArgs),
 }
 
 impl Command {
@@ -83,13 +84,13 @@ impl Command {
         match self {
             Command::Run(args) => run::run(args, stop),
             Command::Resume(args) => run::resume(args, stop),
-            Command::Status(args) => tools::status(args),
-            Command::Serve(args) => tools::serve(args, stop),
-            Command::Backend(args) => tools::backend(args, stop),
-            Command::Cvt(args) => tools::cvt(args),
-            Command::Quality(args) => tools::quality(args),
-            Command::Progress(args) => tools::progress(args),
-            Command::Offspring(args) => tools::offspring(args),
+            Command::Status(args) => serving::status(args),
+            Command::Serve(args) => serving::serve(args, stop),
+            Command::Backend(args) => serving::backend(args, stop),
+            Command::Cvt(args) => map_tools::cvt(args),
+            Command::Quality(args) => map_tools::quality(args),
+            Command::Progress(args) => map_tools::progress(args),
+            Command::Offspring(args) => map_tools::offspring(args),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The gRPC archive service: read-only access to the map (its summary, every elite, one
 //! niche), while it is being built or after, for adaptation clients and `gaitmap-master status`.
 
-use crate::net::source::MapSource;
+use crate::net::source::MapToServe;
 use gaitmap_common::qd::archive::Archive;
 use gaitmap_proto as pb;
 use tonic::{Request, Response, Status};
@@ -9,7 +9,7 @@ use tonic::{Request, Response, Status};
 /// The archive service: read-only access to the map, also while it is being built.
 pub struct ArchiveService {
     /// The map it reads.
-    pub map: MapSource,
+    pub map: MapToServe,
     /// The run's config.toml (empty for a map file).
     pub config: String,
 }

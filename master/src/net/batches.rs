@@ -15,7 +15,10 @@ use tonic::{Request, Response, Status};
 /// A batch's chunks carry its walk settings; workers return how each walk ended.
 impl WireIntake for Batches {
     fn walk(&self, generation: u64) -> Option<pb::WalkSettings> {
-        Batches::walk(self, generation)
+        Batches::walk(self, generation).map(|walk| pb::WalkSettings {
+            failed_legs: walk.failed.legs().into_iter().map(|l| l as u32).collect(),
+            duration_s: walk.duration,
+        })
     }
     fn returned(chunk: pb::ChunkResults) -> Walks {
         Walks {
@@ -38,10 +41,10 @@ pub struct BatchService {
     pub queue: Arc<BatchQueue>,
 }
 
-/// Why `request` cannot be walked, in the words of the command line (the wire's batch limit,
-/// then `sim::walk`'s checks of the genomes, the failed legs and the duration). The walk
-/// settings default to the map-building walk of 5 s.
-pub fn check(request: &pb::EvaluateRequest) -> Result<pb::WalkSettings, Status> {
+/// How to walk `request`, or why it cannot be walked, in the words of the command line (the
+/// wire's batch limit, then `sim::walk`'s checks of the genomes, the failed legs and the
+/// duration). Without walk settings it is the map-building walk of 5 s.
+pub fn check(request: &pb::EvaluateRequest) -> Result<Walk, Status> {
     let refused = |why: walk::WalkError| Status::invalid_argument(why.to_string());
     let n = request.genomes.len() / GENOME_LEN;
     if n > MAX_GENOMES_PER_BATCH {
@@ -55,8 +58,7 @@ pub fn check(request: &pb::EvaluateRequest) -> Result<pb::WalkSettings, Status> 
         duration_s: SimSettings::default().duration,
     });
     let legs: Vec<usize> = settings.failed_legs.iter().map(|&l| l as usize).collect();
-    Walk::checked(&legs, settings.duration_s).map_err(refused)?;
-    Ok(settings)
+    Walk::checked(&legs, settings.duration_s).map_err(refused)
 }
 
 #[tonic::async_trait]
@@ -148,7 +150,6 @@ mod tests {
             walk: None,
         })
         .unwrap();
-        assert!(walk.failed_legs.is_empty());
-        assert_eq!(walk.duration_s, 5.0);
+        assert_eq!(walk, Walk::checked(&[], 5.0).unwrap());
     }
 }

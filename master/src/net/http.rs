@@ -7,7 +7,7 @@
 //! itself wants it as a bearer token, as the gRPC services do.
 
 use crate::coordinator::Coordinator;
-use crate::net::source::MapSource;
+use crate::net::source::MapToServe;
 use anyhow::{Context, Result};
 use gaitmap_proto::token::Token;
 use gaitmap_rundir::config::Scheduling;
@@ -30,7 +30,7 @@ const PROGRESS_POINTS: usize = 2000;
 #[derive(Clone)]
 pub struct Sources {
     /// The map being built or served.
-    pub map: MapSource,
+    pub map: MapToServe,
     /// The run building it; none when a finished map is served.
     pub run: Option<RunSources>,
     /// The token every request for data must carry, if the master has one.

@@ -1,7 +1,7 @@
 //! `gaitmap-master serve MAP`: serves a finished map through the archive service, so adaptation
 //! clients can read it remotely (a binary archive, or a reference text map with its centroids).
 
-use crate::net::source::{MapSource, ServedMap};
+use crate::net::source::{MapToServe, ServedMap};
 use crate::net::{http, server};
 use crate::run::live::ProgressPoint;
 use anyhow::{bail, Result};
@@ -14,9 +14,8 @@ use gaitmap_common::qd::quality::parse_log;
 use gaitmap_rundir::config::{RunConfig, Task};
 use std::net::SocketAddr;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Duration;
 
 /// Loads a map: the binary archive format, or the reference text format with its centroid file.
 pub fn load_map(map: &Path, centroids: Option<&Path>) -> Result<Archive> {
@@ -93,7 +92,7 @@ pub fn serve(
     stop: &AtomicBool,
 ) -> Result<()> {
     let elites = served.archive.len();
-    let map = MapSource::File(Arc::new(served));
+    let map = MapToServe::File(Arc::new(served));
     if let Some(http) = http {
         let http = http::spawn(
             http,
@@ -108,8 +107,6 @@ pub fn serve(
     let services = server::Services::new(access.token.clone()).archive(map, String::new());
     let _server = server::spawn(addr, services, access)?;
     println!("serving a map of {elites} elites on {addr}; stop with Ctrl-C");
-    while !stop.load(Ordering::SeqCst) {
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    server::wait_for_stop(stop);
     Ok(())
 }

@@ -5,13 +5,14 @@ use crate::net::archive::ArchiveService;
 use crate::net::auth::{Access, RequireToken};
 use crate::net::batches::BatchService;
 use crate::net::evaluation::{EvaluationService, WireIntake};
-use crate::net::source::MapSource;
+use crate::net::source::MapToServe;
 use anyhow::{Context, Result};
 use gaitmap_proto::archive_server::ArchiveServer;
 use gaitmap_proto::batches_server::BatchesServer;
 use gaitmap_proto::evaluation_server::EvaluationServer;
 use gaitmap_proto::token::Token;
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use tokio::sync::oneshot;
 use tonic::service::interceptor::InterceptedService;
@@ -50,7 +51,7 @@ impl Services {
     }
 
     /// The archive service over `map`, whose run has `config` (empty for a map file).
-    pub fn archive(mut self, map: MapSource, config: String) -> Services {
+    pub fn archive(mut self, map: MapToServe, config: String) -> Services {
         let server = ArchiveServer::new(ArchiveService { map, config });
         self.routes = self.routes.add_service(InterceptedService::new(
             server,
@@ -69,6 +70,14 @@ impl Services {
             RequireToken(self.token.clone()),
         ));
         self
+    }
+}
+
+/// Returns once `stop` is raised (by the stop signals): how `serve` and `backend` keep their
+/// services up, since neither has a run loop to drive.
+pub fn wait_for_stop(stop: &AtomicBool) {
+    while !stop.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(100));
     }
 }
 

@@ -26,7 +26,7 @@ pub struct ServedMap {
 
 /// The map the services read.
 #[derive(Clone)]
-pub enum MapSource {
+pub enum MapToServe {
     /// A run's map, growing while its loop inserts generations.
     Run(Arc<LiveMap>),
     /// A finished map loaded from a file.
@@ -43,13 +43,13 @@ enum Held<'a> {
     File(&'a Archive),
 }
 
-impl MapSource {
+impl MapToServe {
     /// The map as it is now.
     pub fn read(&self) -> MapRead<'_> {
         MapRead {
             held: match self {
-                MapSource::Run(map) => Held::Run(map.read()),
-                MapSource::File(served) => Held::File(&served.archive),
+                MapToServe::Run(map) => Held::Run(map.read()),
+                MapToServe::File(served) => Held::File(&served.archive),
             },
         }
     }
@@ -58,24 +58,24 @@ impl MapSource {
     /// of it.
     pub fn progress(&self, points: usize) -> Vec<ProgressPoint> {
         match self {
-            MapSource::Run(map) => map.progress(points),
-            MapSource::File(served) => thin(&served.progress, points),
+            MapToServe::Run(map) => map.progress(points),
+            MapToServe::File(served) => thin(&served.progress, points),
         }
     }
 
     /// The served map file, if the map is one.
     pub fn served(&self) -> Option<&ServedMap> {
         match self {
-            MapSource::Run(_) => None,
-            MapSource::File(served) => Some(served),
+            MapToServe::Run(_) => None,
+            MapToServe::File(served) => Some(served),
         }
     }
 
     /// The run's last checkpoint in this session; none for a map file.
     pub fn last_checkpoint(&self) -> Option<CheckpointNote> {
         match self {
-            MapSource::Run(map) => map.last_checkpoint(),
-            MapSource::File(_) => None,
+            MapToServe::Run(map) => map.last_checkpoint(),
+            MapToServe::File(_) => None,
         }
     }
 }
