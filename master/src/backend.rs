@@ -5,15 +5,14 @@
 
 use crate::batches::{BatchQueue, Batches};
 use crate::coordinator::Coordinator;
+use crate::dispatch::CHUNK_SIZE;
 use crate::net::auth::Access;
 use crate::net::batches::BatchService;
 use crate::net::evaluation::EvaluationService;
 use crate::net::server;
-use crate::run::CHUNK_SIZE;
 use anyhow::Result;
 use gaitmap_common::hexapod::genome::GENOME_LEN;
-use gaitmap_common::qd::evaluators::Task;
-use gaitmap_common::sim::SimSettings;
+use gaitmap_common::sim::fingerprint;
 use std::net::SocketAddr;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -32,14 +31,13 @@ pub fn serve(
         Arc::new(Batches::default()),
         CHUNK_SIZE,
         lease_time,
-        crate::run::fingerprint()?,
+        fingerprint::this_build()?,
     ));
     let queue = BatchQueue::start(coordinator.clone());
     let services = server::Services::new(access.token.clone())
         .evaluation(EvaluationService {
             coordinator: coordinator.clone(),
-            task: Task::Hexapod,
-            duration: SimSettings::default().duration,
+            map: None,
         })
         .batches(BatchService { queue });
     let server = server::spawn(listen, services, access)?;

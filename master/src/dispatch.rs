@@ -15,6 +15,9 @@ use gaitmap_common::qd::engine::Located;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
+/// Genomes per chunk, the unit a worker leases (the paper's scheme: 10 genomes a request).
+pub const CHUNK_SIZE: usize = 10;
+
 /// Identifies a chunk across the whole run: generation and position in it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ChunkId {

@@ -24,4 +24,4 @@ pub use limits::{
 /// The version of the evaluation calls this build speaks (`JoinRequest.protocol`). Raise it with
 /// any change an older worker or master would misread; 0 on the wire means version 1, which
 /// predates the field.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;

@@ -9,8 +9,8 @@ use crate::walk::walk_chunk;
 use anyhow::{Context, Result};
 use gaitmap_common::qd::engine::Evaluator;
 use gaitmap_common::qd::evaluators::Task;
+use gaitmap_common::sim::fingerprint;
 use gaitmap_common::sim::walk::Walkers;
-use gaitmap_common::sim::{SimSettings, Simulator};
 use gaitmap_proto as pb;
 use pb::evaluation_client::EvaluationClient;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -69,10 +69,7 @@ pub async fn run(settings: Settings) -> Result<()> {
         access,
         give_up,
     } = settings;
-    let fingerprint = tokio::task::spawn_blocking(|| {
-        Simulator::new(SimSettings::default()).map(|s| s.fingerprint().to_string())
-    })
-    .await??;
+    let fingerprint = tokio::task::spawn_blocking(fingerprint::this_build).await??;
 
     let mut client: Client = connect(&master, &access, give_up).await?;
     let join = client
@@ -85,10 +82,22 @@ pub async fn run(settings: Settings) -> Result<()> {
         .await
         .map_err(|s| anyhow::anyhow!("the master refused this worker: {}", s.message()))?
         .into_inner();
-    let task: Task = join.task.parse()?;
-    let evaluator: Arc<dyn Evaluator + Send> = Arc::from(task.evaluator(join.duration_s, 1)?);
+    // A master without a map (`backend`) names no task: its chunks are outside batches, each
+    // walked as it says, and no map evaluator is built.
+    let evaluator: Option<Arc<dyn Evaluator + Send>> = match join.task.as_str() {
+        "" => None,
+        name => {
+            let task: Task = name.parse()?;
+            Some(Arc::from(task.evaluator(join.duration_s, 1)?))
+        }
+    };
     let worker_id = join.worker_id;
-    tracing::info!(worker_id, task = task.name(), threads, "joined the master");
+    let task = if join.task.is_empty() {
+        "outside batches"
+    } else {
+        join.task.as_str()
+    };
+    tracing::info!(worker_id, task, threads, "joined the master");
 
     let (done_tx, mut done_rx) = mpsc::channel::<()>(1);
     let in_hand = Arc::new(InHand::default());
@@ -194,32 +203,35 @@ impl Pace {
 }
 
 /// A chunk's results: a map's with the run's evaluator, an outside batch's walked with its
-/// settings. A chunk that cannot be walked (settings the master should have refused) comes
-/// back empty: the master refuses that, issues the chunk again, and drops a worker that keeps
-/// failing.
+/// settings. A chunk that cannot be evaluated (settings the master should have refused, or a
+/// map's chunk from a master that named no map task) comes back empty: the master refuses
+/// that, issues the chunk again, and drops a worker that keeps failing.
 fn evaluate(
     chunk: pb::Chunk,
-    evaluator: &(dyn Evaluator + Send),
+    evaluator: Option<&(dyn Evaluator + Send)>,
     walkers: &Walkers,
 ) -> pb::ChunkResults {
-    match &chunk.walk {
-        Some(walk) => walk_chunk(walkers, &chunk, walk).unwrap_or_else(|why| {
+    let empty = || pb::ChunkResults {
+        generation: chunk.generation,
+        index: chunk.index,
+        ..Default::default()
+    };
+    match (&chunk.walk, evaluator) {
+        (Some(walk), _) => walk_chunk(walkers, &chunk, walk).unwrap_or_else(|why| {
             tracing::error!(%why, "cannot walk a chunk of a batch");
-            pb::ChunkResults {
-                generation: chunk.generation,
-                index: chunk.index,
-                ..Default::default()
-            }
+            empty()
         }),
-        None => {
+        (None, Some(evaluator)) => {
             let r = evaluator.evaluate(&chunk.genomes);
             pb::ChunkResults {
-                generation: chunk.generation,
-                index: chunk.index,
                 performance: r.performance,
                 descriptors: r.descriptors,
-                ..Default::default()
+                ..empty()
             }
+        }
+        (None, None) => {
+            tracing::error!("a map's chunk from a master that named no map task");
+            empty()
         }
     }
 }
@@ -227,7 +239,7 @@ fn evaluate(
 /// Evaluation threads: each takes the next chunk, evaluates it and passes the results on.
 fn spawn_evaluators(
     threads: usize,
-    evaluator: Arc<dyn Evaluator + Send>,
+    evaluator: Option<Arc<dyn Evaluator + Send>>,
     chunks: std::sync::mpsc::Receiver<pb::Chunk>,
     results: mpsc::UnboundedSender<pb::ChunkResults>,
 ) -> Vec<std::thread::JoinHandle<()>> {
@@ -242,7 +254,7 @@ fn spawn_evaluators(
                 .spawn(move || loop {
                     let next = chunks.lock().unwrap_or_else(|p| p.into_inner()).recv();
                     let Ok(chunk) = next else { return };
-                    let out = evaluate(chunk, evaluator.as_ref(), &walkers);
+                    let out = evaluate(chunk, evaluator.as_deref(), &walkers);
                     if results.send(out).is_err() {
                         return;
                     }

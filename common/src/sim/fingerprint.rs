@@ -2,10 +2,20 @@
 //! evaluation. Two workers with the same fingerprint give bit-identical results, so a master can
 //! refuse one whose build or platform would silently change a map.
 
+use super::settings::SimSettings;
 use super::{Mode, Simulator};
 use crate::hexapod::gaits::ReferenceGait;
+use crate::hexapod::robot::ModelError;
 use crate::util::hash::Fnv1a;
 use std::fmt;
+
+/// The fingerprint of this build's simulator with the default settings: what every worker
+/// reports when it joins and every checkpoint records.
+pub fn this_build() -> Result<String, ModelError> {
+    Ok(Simulator::new(SimSettings::default())?
+        .fingerprint()
+        .to_string())
+}
 
 /// The rapier3d version the workspace pins (checked against Cargo.toml by a test).
 pub const RAPIER_VERSION: &str = "0.36.1";

@@ -41,9 +41,17 @@ impl WireIntake for Centroids {
 pub struct EvaluationService<I: WireIntake = Centroids> {
     /// Where the work comes from and the results go.
     pub coordinator: Arc<Coordinator<I>>,
-    /// What the workers evaluate.
+    /// The map's task, when the chunks are a map's; none for a master that only walks outside
+    /// batches (each chunk carries its walk).
+    pub map: Option<MapTask>,
+}
+
+/// What a map's chunks are evaluated with.
+#[derive(Clone, Copy, Debug)]
+pub struct MapTask {
+    /// The task.
     pub task: Task,
-    /// Seconds of walking per evaluation.
+    /// Seconds of walking per evaluation (the hexapod's).
     pub duration: f64,
 }
 
@@ -70,12 +78,17 @@ impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
             .coordinator
             .join(&r.name, r.threads, r.protocol, &r.fingerprint)
             .map_err(|refusal| Status::failed_precondition(refusal.to_string()))?;
+        // Without a map the chunks are outside batches: hexapod genomes walked as each says.
+        let (task, duration_s, shape) = match self.map {
+            Some(map) => (map.task.name(), map.duration, map.task),
+            None => ("", 0.0, Task::Hexapod),
+        };
         Ok(Response::new(pb::JoinReply {
             worker_id: id,
-            task: self.task.name().to_string(),
-            duration_s: self.duration,
-            genome_len: self.task.genome_len() as u32,
-            descriptor_dim: self.task.descriptor_dim() as u32,
+            task: task.to_string(),
+            duration_s,
+            genome_len: shape.genome_len() as u32,
+            descriptor_dim: shape.descriptor_dim() as u32,
             lease_s: self.coordinator.lease_time.as_secs_f64(),
         }))
     }
@@ -235,6 +248,8 @@ impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gaitmap_common::hexapod::genome::GENOME_LEN;
+    use gaitmap_common::hexapod::robot::LEG_COUNT;
     use gaitmap_proto::PROTOCOL_VERSION;
     use pb::evaluation_server::Evaluation;
     use std::time::Duration;
@@ -253,8 +268,10 @@ mod tests {
         ));
         let service = Arc::new(EvaluationService {
             coordinator: coordinator.clone(),
-            task: Task::Rastrigin,
-            duration: 5.0,
+            map: Some(MapTask {
+                task: Task::Rastrigin,
+                duration: 5.0,
+            }),
         });
         let join = |name| coordinator.join(name, 1, PROTOCOL_VERSION, "this build");
         let (idle, busy) = (join("idle").unwrap(), join("busy").unwrap());
@@ -298,6 +315,45 @@ mod tests {
             generations,
             [1],
             "the waiting lease got generation 1's chunk"
+        );
+    }
+
+    /// A map's master names its task and walk length at join; a master without a map names
+    /// none, so its workers build no map evaluator, and still gives the walks' genome shape.
+    #[tokio::test]
+    async fn the_join_reply_names_the_map_task_only_when_there_is_a_map() {
+        let join = |map: Option<MapTask>| async move {
+            let coordinator = Arc::new(Coordinator::new(
+                GENOME_LEN,
+                Arc::new(Centroids::new(vec![0.5; LEG_COUNT], LEG_COUNT)),
+                10,
+                Duration::from_secs(30),
+                "this build".into(),
+            ));
+            let service = EvaluationService { coordinator, map };
+            let request = pb::JoinRequest {
+                name: "w".into(),
+                threads: 1,
+                fingerprint: "this build".into(),
+                protocol: PROTOCOL_VERSION,
+            };
+            service
+                .join(Request::new(request))
+                .await
+                .unwrap()
+                .into_inner()
+        };
+        let mapped = join(Some(MapTask {
+            task: Task::Hexapod,
+            duration: 3.0,
+        }))
+        .await;
+        assert_eq!((mapped.task.as_str(), mapped.duration_s), ("hexapod", 3.0));
+        let backend = join(None).await;
+        assert_eq!((backend.task.as_str(), backend.duration_s), ("", 0.0));
+        assert_eq!(
+            (backend.genome_len, backend.descriptor_dim),
+            (GENOME_LEN as u32, LEG_COUNT as u32)
         );
     }
 }

@@ -8,6 +8,7 @@ use super::directory::RunDir;
 use super::live::LiveMap;
 use super::progress::GenerationProgress;
 use crate::coordinator::{local_worker, Coordinator};
+use crate::dispatch::CHUNK_SIZE;
 use anyhow::Result;
 use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
 use gaitmap_rundir::config::RunConfig;
@@ -27,9 +28,6 @@ pub struct LoopSettings {
     /// A checkpoint is written at the first generation boundary this long after the last one.
     pub checkpoint_every: Duration,
 }
-
-/// Evaluations per chunk (the paper's scheme: 10 genomes per worker request).
-pub const CHUNK_SIZE: usize = 10;
 
 /// How a run ended.
 pub enum Outcome {

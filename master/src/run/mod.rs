@@ -10,6 +10,5 @@ pub mod live;
 mod open;
 pub mod progress;
 
-pub use generations::{LoopSettings, Outcome, Prepared, CHUNK_SIZE};
-pub(crate) use open::fingerprint;
+pub use generations::{LoopSettings, Outcome, Prepared};
 pub use open::{centroids, reopen, start};

@@ -9,7 +9,7 @@ use super::progress::CvtReporter;
 use anyhow::{bail, Context, Result};
 use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::MapElites;
-use gaitmap_common::sim::{SimSettings, Simulator};
+use gaitmap_common::sim::fingerprint;
 use gaitmap_rundir::config::RunConfig;
 use std::path::Path;
 use std::sync::Arc;
@@ -51,7 +51,7 @@ pub fn start(
         run_dir,
         engine,
         in_flight: Vec::new(),
-        fingerprint: fingerprint()?,
+        fingerprint: fingerprint::this_build()?,
     };
     Prepared::new(config.clone(), start, settings, started)
 }
@@ -70,7 +70,7 @@ pub fn reopen(dir: &Path, budget: Option<u64>, settings: LoopSettings) -> Result
     let (centroids, centroids_hash) = RunDir::centroids(dir, &config)?;
     let centroids = Arc::new(centroids);
     let config_hashes = RunDir::config_hashes(dir)?;
-    let fingerprint = fingerprint()?;
+    let fingerprint = fingerprint::this_build()?;
     let found = checkpoint::load_latest(dir, |c| continues_exactly(c, &target))?;
     let (mut engine, in_flight, log_lines) = match found {
         Some((checkpoint, path)) => {
@@ -146,11 +146,4 @@ fn continues_exactly(c: &checkpoint::Checkpoint, config: &RunConfig) -> Result<(
         "it holds {held} generations in flight where this run continues with {wanted} \
          (it was written at the end of a smaller budget)"
     ))
-}
-
-/// The fingerprint every worker of this build reports.
-pub(crate) fn fingerprint() -> Result<String> {
-    Ok(Simulator::new(SimSettings::default())?
-        .fingerprint()
-        .to_string())
 }
