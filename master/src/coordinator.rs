@@ -102,15 +102,17 @@ pub trait Intake: Send + Sync {
     fn take(&self, returned: Self::Returned) -> Self::Kept;
 }
 
-/// A map's intake: results are placed in the niches of the run's CVT.
-impl Intake for Centroids {
+/// A map's offspring: their results are placed in the niches of the run's CVT as they arrive.
+pub struct MapOffspring(pub Arc<Centroids>);
+
+impl Intake for MapOffspring {
     type Returned = Results;
     type Kept = Located;
     fn descriptor_dim(&self) -> usize {
-        self.dim
+        self.0.dim
     }
     fn take(&self, returned: Results) -> Located {
-        returned.locate(self)
+        returned.locate(&self.0)
     }
 }
 
@@ -123,7 +125,7 @@ struct State<R> {
 }
 
 /// Shared by the run loop (or the batch queue), local worker threads and the gRPC service.
-pub struct Coordinator<I: Intake = Centroids> {
+pub struct Coordinator<I: Intake = MapOffspring> {
     state: Mutex<State<I::Kept>>,
     /// Signalled when a generation completes, new work appears, or the run finishes.
     changed: Condvar,
@@ -473,7 +475,7 @@ pub fn fair_share(outstanding: usize, held: usize, workers: usize) -> usize {
 
 /// A worker inside the master process: leases chunks through the coordinator like a remote one.
 pub fn local_worker(
-    coordinator: &Coordinator<Centroids>,
+    coordinator: &Coordinator<MapOffspring>,
     evaluator: &(dyn gaitmap_common::qd::engine::Evaluator + Send),
     name: &str,
 ) {
@@ -506,7 +508,7 @@ mod tests {
         let centroids = Centroids::new(vec![0.125, 0.375, 0.625, 0.875], 1);
         Coordinator::new(
             2,
-            Arc::new(centroids),
+            Arc::new(MapOffspring(Arc::new(centroids))),
             10,
             Duration::from_secs(30),
             "this build".into(),

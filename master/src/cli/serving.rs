@@ -2,7 +2,9 @@
 //! finished map, and the evaluation `backend`.
 
 use super::access::AccessArgs;
-use crate::net::{serve, status};
+use crate::launch::map;
+use crate::net::source::ServedMap;
+use crate::net::status;
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -60,12 +62,12 @@ pub(super) fn status(args: &StatusArgs) -> Result<()> {
 
 pub(super) fn serve(args: &ServeArgs, stop: &AtomicBool) -> Result<()> {
     let access = args.access.load(Some(args.listen))?;
-    let served = serve::served_map(&args.map, args.centroids.as_deref())?;
-    serve::serve(served, args.listen, args.http, access, stop)
+    let served = ServedMap::open(&args.map, args.centroids.as_deref())?;
+    map::serve(served, args.listen, args.http, access, stop)
 }
 
 pub(super) fn backend(args: &BackendArgs, stop: &AtomicBool) -> Result<()> {
     let access = args.access.load(Some(args.listen))?;
     let lease_time = std::time::Duration::from_secs_f64(args.lease_seconds);
-    crate::backend::serve(args.listen, access, lease_time, stop)
+    crate::launch::backend::serve(args.listen, access, lease_time, stop)
 }

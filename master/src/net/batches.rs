@@ -2,7 +2,7 @@
 //! messages the command line and the Python package give, then walked on the workers through
 //! the batch queue.
 
-use crate::batches::{BatchQueue, Batches};
+use crate::batch_queue::{BatchQueue, OutsideBatches};
 use crate::net::evaluation::WireIntake;
 use gaitmap_common::hexapod::genome::GENOME_LEN;
 use gaitmap_common::sim::walk::{self, Walk, Walks};
@@ -13,9 +13,9 @@ use std::sync::Arc;
 use tonic::{Request, Response, Status};
 
 /// A batch's chunks carry its walk settings; workers return how each walk ended.
-impl WireIntake for Batches {
+impl WireIntake for OutsideBatches {
     fn walk(&self, generation: u64) -> Option<pb::WalkSettings> {
-        Batches::walk(self, generation).map(|walk| pb::WalkSettings {
+        OutsideBatches::walk(self, generation).map(|walk| pb::WalkSettings {
             failed_legs: walk.failed.legs().into_iter().map(|l| l as u32).collect(),
             duration_s: walk.duration,
         })

@@ -2,9 +2,8 @@
 //! leases alive through it, for a map's generations and for outside batches alike. Every
 //! message is validated; the coordinator does the bookkeeping.
 
-use crate::coordinator::{Coordinator, Intake};
+use crate::coordinator::{Coordinator, Intake, MapOffspring};
 use crate::dispatch::{ChunkId, Submission};
-use gaitmap_common::qd::cvt::Centroids;
 use gaitmap_common::qd::engine::Results;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_proto as pb;
@@ -25,7 +24,7 @@ pub trait WireIntake: Intake + 'static {
 }
 
 /// A map's generations: genomes only; the walk is the run's.
-impl WireIntake for Centroids {
+impl WireIntake for MapOffspring {
     fn walk(&self, _generation: u64) -> Option<pb::WalkSettings> {
         None
     }
@@ -38,7 +37,7 @@ impl WireIntake for Centroids {
 }
 
 /// The evaluation service over a coordinator.
-pub struct EvaluationService<I: WireIntake = Centroids> {
+pub struct EvaluationService<I: WireIntake = MapOffspring> {
     /// Where the work comes from and the results go.
     pub coordinator: Arc<Coordinator<I>>,
     /// The map's task, when the chunks are a map's; none for a master that only walks outside
@@ -250,6 +249,7 @@ mod tests {
     use super::*;
     use gaitmap_common::hexapod::genome::GENOME_LEN;
     use gaitmap_common::hexapod::robot::LEG_COUNT;
+    use gaitmap_common::qd::cvt::Centroids;
     use gaitmap_proto::PROTOCOL_VERSION;
     use pb::evaluation_server::Evaluation;
     use std::time::Duration;
@@ -261,7 +261,7 @@ mod tests {
     async fn an_empty_lease_waits_through_changes_that_bring_it_nothing() {
         let coordinator = Arc::new(Coordinator::new(
             2,
-            Arc::new(Centroids::new(vec![0.5], 1)),
+            Arc::new(MapOffspring(Arc::new(Centroids::new(vec![0.5], 1)))),
             10,
             Duration::from_secs(30),
             "this build".into(),
@@ -325,7 +325,10 @@ mod tests {
         let join = |map: Option<MapTask>| async move {
             let coordinator = Arc::new(Coordinator::new(
                 GENOME_LEN,
-                Arc::new(Centroids::new(vec![0.5; LEG_COUNT], LEG_COUNT)),
+                Arc::new(MapOffspring(Arc::new(Centroids::new(
+                    vec![0.5; LEG_COUNT],
+                    LEG_COUNT,
+                )))),
                 10,
                 Duration::from_secs(30),
                 "this build".into(),

@@ -1,8 +1,7 @@
 //! The master on the network: the gRPC services (evaluation for workers, archive for clients,
-//! batches for outside optimizers),
-//! the server that runs them beside the synchronous run loop, who may call them, the HTTP
-//! endpoints, what those read (a run's map or a map file), serving a finished map, and asking a
-//! running master for its status.
+//! batches for outside optimizers), the server that runs them beside the synchronous run loop,
+//! who may call them, the HTTP endpoints, what those read (a run's map or a map file with what
+//! its run directory says), the open-file limit, and asking a running master for its status.
 
 pub mod archive;
 pub mod auth;
@@ -10,7 +9,6 @@ pub mod batches;
 pub mod evaluation;
 pub mod http;
 pub mod open_files;
-pub mod serve;
 pub mod server;
 pub mod source;
 pub mod status;

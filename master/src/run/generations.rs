@@ -7,7 +7,7 @@ use super::checkpoint;
 use super::directory::RunDir;
 use super::live::LiveMap;
 use super::progress::GenerationProgress;
-use crate::coordinator::{local_worker, Coordinator};
+use crate::coordinator::{local_worker, Coordinator, MapOffspring};
 use crate::dispatch::CHUNK_SIZE;
 use anyhow::Result;
 use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
@@ -88,7 +88,7 @@ impl Prepared {
         let evaluator = config.task.evaluator(config.duration, 1)?;
         let coordinator = Arc::new(Coordinator::new(
             config.task.genome_len(),
-            centroids,
+            Arc::new(MapOffspring(centroids)),
             CHUNK_SIZE,
             settings.lease_time,
             fingerprint.clone(),

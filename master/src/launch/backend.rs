@@ -3,7 +3,7 @@
 //! workers (`gaitmap-worker --master ...`) with the same chunks, leases, re-dispatch and token
 //! as a map's run, and each batch's walks go back to its caller, until a stop signal.
 
-use crate::batches::{BatchQueue, Batches};
+use crate::batch_queue::{BatchQueue, OutsideBatches};
 use crate::coordinator::Coordinator;
 use crate::dispatch::CHUNK_SIZE;
 use crate::net::auth::Access;
@@ -28,7 +28,7 @@ pub fn serve(
 ) -> Result<()> {
     let coordinator = Arc::new(Coordinator::new(
         GENOME_LEN,
-        Arc::new(Batches::default()),
+        Arc::new(OutsideBatches::default()),
         CHUNK_SIZE,
         lease_time,
         fingerprint::this_build()?,

@@ -37,11 +37,11 @@ impl Collected for Walks {
 /// The intake of a master that walks outside batches: results are kept as they come, and each
 /// batch's walk settings travel with its chunks.
 #[derive(Default)]
-pub struct Batches {
+pub struct OutsideBatches {
     walks: Mutex<HashMap<u64, Walk>>,
 }
 
-impl Batches {
+impl OutsideBatches {
     fn walks(&self) -> MutexGuard<'_, HashMap<u64, Walk>> {
         self.walks.lock().unwrap_or_else(|p| p.into_inner())
     }
@@ -52,7 +52,7 @@ impl Batches {
     }
 }
 
-impl Intake for Batches {
+impl Intake for OutsideBatches {
     type Returned = Walks;
     type Kept = Walks;
     fn descriptor_dim(&self) -> usize {
@@ -65,7 +65,7 @@ impl Intake for Batches {
 
 /// Numbers the batches, hands them to the coordinator and each batch's walks to its caller.
 pub struct BatchQueue {
-    coordinator: Arc<Coordinator<Batches>>,
+    coordinator: Arc<Coordinator<OutsideBatches>>,
     queue: Mutex<Queue>,
 }
 
@@ -78,7 +78,7 @@ struct Queue {
 impl BatchQueue {
     /// A queue over `coordinator`, with the thread that collects complete batches until the
     /// coordinator finishes.
-    pub fn start(coordinator: Arc<Coordinator<Batches>>) -> Arc<BatchQueue> {
+    pub fn start(coordinator: Arc<Coordinator<OutsideBatches>>) -> Arc<BatchQueue> {
         let queue = Arc::new(BatchQueue {
             coordinator,
             queue: Mutex::new(Queue::default()),
@@ -96,7 +96,7 @@ impl BatchQueue {
     }
 
     /// The coordinator the batches go through.
-    pub fn coordinator(&self) -> &Arc<Coordinator<Batches>> {
+    pub fn coordinator(&self) -> &Arc<Coordinator<OutsideBatches>> {
         &self.coordinator
     }
 
@@ -144,7 +144,7 @@ mod tests {
     fn queue() -> Arc<BatchQueue> {
         BatchQueue::start(Arc::new(Coordinator::new(
             2,
-            Arc::new(Batches::default()),
+            Arc::new(OutsideBatches::default()),
             3,
             Duration::from_secs(30),
             "this build".into(),
