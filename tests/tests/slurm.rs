@@ -186,3 +186,82 @@ fn a_job_killed_before_its_first_checkpoint_is_requeued_and_starts_again() {
     );
     same_map(&run, &reference);
 }
+
+/// Part C of REPRODUCTION.md as cluster jobs: its `gaitmap-experiments maps` command, read from
+/// the report, with its budget cut to 4,980 evaluations (past the 100-niche map's random phase,
+/// which ends at 4,692, into its offspring) and `--launcher slurm`, builds each map as a job of
+/// the batch script, and the maps equal the ones the same command builds here.
+#[test]
+#[ignore = "needs a running Slurm cluster: deploy/slurm/local-cluster.sh"]
+fn part_c_maps_build_as_slurm_jobs_as_they_build_here() {
+    let dir = scratch("slurm-part-c");
+    let report = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../REPRODUCTION.md"),
+    )
+    .unwrap();
+    let part_c = &report[report
+        .find("## Part C")
+        .expect("REPRODUCTION.md has a Part C")..];
+    let line = part_c
+        .lines()
+        .find(|l| l.starts_with("$E maps runs/part-c "))
+        .expect("Part C gives its maps command");
+    let words: Vec<String> = line
+        .split_whitespace()
+        .skip(3)
+        .map(|w| {
+            if w == "200000" {
+                "4980".into()
+            } else {
+                w.to_string()
+            }
+        })
+        .collect();
+    assert!(
+        words.iter().any(|w| w == "4980"),
+        "the budget is cut: {line}"
+    );
+    let experiments = binary("gaitmap-experiments");
+    let bin = binary("gaitmap-master").parent().unwrap().to_path_buf();
+    let build = |exp: &Path, launcher: &[&str]| {
+        let mut args: Vec<String> = vec!["maps".into(), exp.display().to_string()];
+        args.extend(launcher.iter().map(|s| s.to_string()));
+        args.extend(words.iter().cloned());
+        // From the checkout, where the launcher finds deploy/slurm/gaitmap.sbatch.
+        let out = Command::new(&experiments)
+            .args(&args)
+            .current_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."))
+            .env("GAITMAP_BIN", &bin)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let here = dir.join("here");
+    build(&here, &[]);
+    let cluster = dir.join("cluster");
+    // Three tasks a job (a master and two workers): the cluster's four slots run one at a time.
+    let chdir = format!("--job-flag=--chdir={}", dir.display());
+    let submitted = build(
+        &cluster,
+        &["--launcher", "slurm", "--job-flag=--ntasks=3", &chdir],
+    );
+    let maps = ["100-seed1", "200-seed1"];
+    wait_for("both jobs to finish", Duration::from_secs(600), || {
+        maps.iter()
+            .all(|m| cluster.join("maps").join(m).join("summary.json").exists())
+            && command("squeue", &["-h", "-o", "%i"]).trim().is_empty()
+    });
+    for map in maps {
+        let archive = "archive_4980.dat";
+        assert_eq!(
+            std::fs::read(cluster.join("maps").join(map).join(archive)).unwrap(),
+            std::fs::read(here.join("maps").join(map).join(archive)).unwrap(),
+            "{map}: the Slurm job's map differs from the one built here ({submitted})"
+        );
+    }
+}
