@@ -3,8 +3,11 @@
 //! is entirely back, and inserts its results in genome order; workers lease chunks and submit
 //! results concurrently. Because insertion waits for whole generations, in the order they were
 //! bred, the archive is a pure function of seed and config, whoever evaluated what. What
-//! happens to results as they arrive is the coordinator's [`Intake`]: a map's are placed in
-//! their niches; an outside batch's walks are kept as they are (see `batches`).
+//! happens to results as they arrive is the coordinator's [`Intake`]: a map's offspring
+//! ([`MapOffspring`]) are placed in their niches; an outside batch's walks are kept as they are
+//! (`batch_queue::OutsideBatches`). Here and in `dispatch`, a "generation" is the unit that goes
+//! out and comes back whole, numbered in order: a map's batch of offspring, or one outside
+//! batch (the wire's `Chunk.generation` numbers both).
 
 use crate::dispatch::{ChunkId, Collected, Dispatcher, Lease, Submission};
 use gaitmap_common::qd::cvt::Centroids;
