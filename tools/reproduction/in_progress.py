@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Carries a map that outlasts a sitting from one checkout to the next: `save` copies what
 `gaitmap-master resume` needs of a stopped run directory into the repository (its config, its
-centroid file, its newest checkpoint, its log.dat and progress.jsonl gzipped), `restore` puts it
+centroid file, its newest checkpoint, its log.dat, progress.jsonl and archive dumps gzipped),
+`restore` puts it
 back, byte for byte, so that `resume` (or `gaitmap-experiments maps`, which resumes interrupted
 maps) goes on from the checkpoint.
 
@@ -21,8 +22,13 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 STORE = os.path.join(ROOT, "reproduction-data", "in-progress")
-# Appended files, gzipped in the store; the rest are copied as they are.
+# Text files, gzipped in the store (besides the archive dumps, archive_N.dat); the rest are
+# copied as they are.
 GZIPPED = ("log.dat", "progress.jsonl", "changes.tsv")
+
+
+def gzipped(name):
+    return name in GZIPPED or (name.startswith("archive_") and name.endswith(".dat"))
 
 
 def newest_checkpoint(run):
@@ -49,9 +55,9 @@ def save(run, store):
     centroids = [n for n in os.listdir(run) if n.startswith("centroids_") and n.endswith(".dat")]
     for name in ["config.toml", checkpoint] + centroids:
         shutil.copyfile(os.path.join(run, name), os.path.join(out, name))
-    for name in GZIPPED:
+    for name in sorted(n for n in os.listdir(run) if gzipped(n)):
         path = os.path.join(run, name)
-        if os.path.exists(path):
+        if os.path.isfile(path):
             with open(path, "rb") as f:
                 write_atomically(os.path.join(out, name + ".gz"), gzip.compress(f.read(), mtime=0))
     return out
@@ -66,7 +72,7 @@ def restore(saved, run):
     os.makedirs(run, exist_ok=True)
     for name in sorted(os.listdir(saved)):
         src = os.path.join(saved, name)
-        if name.endswith(".gz") and name[:-3] in GZIPPED:
+        if name.endswith(".gz") and gzipped(name[:-3]):
             with open(src, "rb") as f:
                 write_atomically(os.path.join(run, name[:-3]), gzip.decompress(f.read()))
         else:

@@ -20,6 +20,7 @@ class SaveAndRestore(unittest.TestCase):
                 "log.dat": b"12 1 0.5 0.5\n24 2 0.6 0.55\n",
                 "progress.jsonl": b'{"generation": 1}\n',
                 "centroids_100_6.dat": b"0.5 0.5\n",
+                "archive_20004.dat": b"0.4 0.5 0.5 0.5 0.5 0.1\n",
             }
             for name, data in files.items():
                 with open(os.path.join(run, name), "wb") as f:
@@ -27,12 +28,12 @@ class SaveAndRestore(unittest.TestCase):
             store = os.path.join(tmp, "store")
             saved = in_progress.save(run, store)
             self.assertEqual(sorted(os.listdir(saved)), [
-                "centroids_100_6.dat", "checkpoint-00000009.bin", "config.toml", "log.dat.gz",
-                "progress.jsonl.gz"])
+                "archive_20004.dat.gz", "centroids_100_6.dat", "checkpoint-00000009.bin",
+                "config.toml", "log.dat.gz", "progress.jsonl.gz"])
             back = os.path.join(tmp, "again")
             in_progress.restore(saved, back)
             for name in ["config.toml", "centroids_100_6.dat", "checkpoint-00000009.bin", "log.dat",
-                         "progress.jsonl"]:
+                         "progress.jsonl", "archive_20004.dat"]:
                 with open(os.path.join(back, name), "rb") as f:
                     self.assertEqual(f.read(), files[name], name)
             self.assertFalse(os.path.exists(os.path.join(back, "checkpoint-00000004.bin")))
