@@ -10,6 +10,7 @@ use gaitmap_common::qd::quality;
 use gaitmap_common::qd::variation::Variation;
 use gaitmap_common::util::files;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Flags of `cvt`.
 #[derive(Args)]
@@ -126,14 +127,16 @@ fn write_or_print(output: &Option<PathBuf>, text: &str) -> Result<()> {
 }
 
 pub(super) fn quality(args: &QualityArgs) -> Result<()> {
-    let centroids = std::sync::Arc::new(Centroids::load(&args.centroids)?);
+    let centroids = Arc::new(Centroids::load(&args.centroids)?);
     let mut names = Vec::new();
     let mut maps = Vec::new();
     for path in &args.maps {
         let map = MapFile::open(path, Some(centroids.clone()), centroids.dim)?.archive;
+        // A text map was numbered by `centroids` itself; only a binary one brings its own CVT.
         let own = map.centroids();
-        if own.len() != centroids.len()
-            || (0..own.len()).any(|i| own.centroid(i) != centroids.centroid(i))
+        if !Arc::ptr_eq(own, &centroids)
+            && (own.len() != centroids.len()
+                || (0..own.len()).any(|i| own.centroid(i) != centroids.centroid(i)))
         {
             bail!(
                 "{} was built on another CVT than {} ({} niches)",
