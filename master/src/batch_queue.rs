@@ -4,8 +4,8 @@
 //! handed back complete and in genome order, exactly as a map's generations are; the queue
 //! numbers the batches and gives each caller its own results.
 
-use crate::coordinator::{Coordinator, Intake};
-use crate::dispatch::{check_results, Collected};
+use crate::coordinator::Coordinator;
+use crate::work::{check_results, MapTask, Work};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::sim::walk::{Walk, Walks};
 use gaitmap_common::sim::OUTCOMES;
@@ -13,29 +13,8 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 use tokio::sync::oneshot;
 
-impl Collected for Walks {
-    fn check(&self, n: usize, dim: usize) -> Result<(), String> {
-        check_results(&self.performance, &self.descriptors, n, dim)?;
-        if self.endings.len() != n || self.stop_steps.len() != n {
-            return Err(format!(
-                "expected {n} endings and stop steps, got {} and {}",
-                self.endings.len(),
-                self.stop_steps.len()
-            ));
-        }
-        if let Some(i) = self.endings.iter().position(|&e| e >= OUTCOMES.len()) {
-            return Err(format!("result {i} has an unknown ending"));
-        }
-        Ok(())
-    }
-
-    fn append(&mut self, next: Walks) {
-        self.extend(next);
-    }
-}
-
-/// The intake of a master that walks outside batches: results are kept as they come, and each
-/// batch's walk settings travel with its chunks.
+/// The work of a master that walks outside batches: each batch's walk settings travel with its
+/// chunks, and the walks are kept as they come.
 #[derive(Default)]
 pub struct OutsideBatches {
     walks: Mutex<HashMap<u64, Walk>>,
@@ -45,21 +24,33 @@ impl OutsideBatches {
     fn walks(&self) -> MutexGuard<'_, HashMap<u64, Walk>> {
         self.walks.lock().unwrap_or_else(|p| p.into_inner())
     }
-
-    /// How to walk the chunks of batch `generation`, while it is in flight.
-    pub fn walk(&self, generation: u64) -> Option<Walk> {
-        self.walks().get(&generation).copied()
-    }
 }
 
-impl Intake for OutsideBatches {
+impl Work for OutsideBatches {
     type Returned = Walks;
     type Kept = Walks;
-    fn descriptor_dim(&self) -> usize {
-        LEG_COUNT
+    fn task(&self) -> Option<MapTask> {
+        None
     }
-    fn take(&self, returned: Walks) -> Walks {
-        returned
+    fn walk(&self, generation: u64) -> Option<Walk> {
+        self.walks().get(&generation).copied()
+    }
+    fn take(&self, walks: Walks) -> Result<(Walks, usize), String> {
+        let n = check_results(&walks.performance, &walks.descriptors, LEG_COUNT)?;
+        if walks.endings.len() != n || walks.stop_steps.len() != n {
+            return Err(format!(
+                "expected {n} endings and stop steps, got {} and {}",
+                walks.endings.len(),
+                walks.stop_steps.len()
+            ));
+        }
+        if let Some(i) = walks.endings.iter().position(|&e| e >= OUTCOMES.len()) {
+            return Err(format!("result {i} has an unknown ending"));
+        }
+        Ok((walks, n))
+    }
+    fn append(kept: &mut Walks, next: Walks) {
+        kept.extend(next);
     }
 }
 
@@ -110,7 +101,7 @@ impl BatchQueue {
         let generation = queue.next;
         queue.next += 1;
         queue.waiting.insert(generation, send);
-        self.coordinator.intake().walks().insert(generation, walk);
+        self.coordinator.work().walks().insert(generation, walk);
         self.coordinator.dispatch(generation, genomes);
         receive
     }
@@ -124,7 +115,7 @@ impl BatchQueue {
     fn collect(&self) {
         let finished = || self.coordinator.is_finished();
         while let Some((generation, _, walks)) = self.coordinator.next_complete(&finished) {
-            self.coordinator.intake().walks().remove(&generation);
+            self.coordinator.work().walks().remove(&generation);
             if let Some(caller) = self.queue().waiting.remove(&generation) {
                 let _ = caller.send(walks);
             }
@@ -176,10 +167,10 @@ mod tests {
         let second_genomes: Vec<f64> = (100..104).map(f64::from).collect();
         let damaged = Walk::checked(&[2], 3.0).unwrap();
         let first = q.submit(first_genomes.clone(), map_building());
-        let second = q.submit(second_genomes.clone(), damaged.clone());
+        let second = q.submit(second_genomes.clone(), damaged);
         let leases = c.lease(worker, 10).0;
         assert_eq!(leases.len(), 3 + 1, "7 genomes in chunks of 3, then 2");
-        assert_eq!(c.intake().walk(1), Some(damaged));
+        assert_eq!(c.work().walk(1), Some(damaged));
         // The second batch's chunk comes back first, the first's in reverse.
         for lease in leases.iter().rev() {
             let outcome = c.submit(worker, [(lease.chunk, walks_of(&lease.genomes))]);
@@ -192,7 +183,7 @@ mod tests {
         assert_eq!(second.performance, [100., 102.]);
         assert_eq!(q.pending(), 0);
         assert_eq!(
-            c.intake().walk(1),
+            c.work().walk(1),
             None,
             "a finished batch's settings are dropped"
         );

@@ -2,16 +2,15 @@
 //! remote gRPC workers alike. The run loop queues bred generations, waits until the oldest one
 //! is entirely back, and inserts its results in genome order; workers lease chunks and submit
 //! results concurrently. Because insertion waits for whole generations, in the order they were
-//! bred, the archive is a pure function of seed and config, whoever evaluated what. What
-//! happens to results as they arrive is the coordinator's [`Intake`]: a map's offspring
-//! ([`MapOffspring`]) are placed in their niches; an outside batch's walks are kept as they are
-//! (`batch_queue::OutsideBatches`). Here and in `dispatch`, a "generation" is the unit that goes
-//! out and comes back whole, numbered in order: a map's batch of offspring, or one outside
-//! batch (the wire's `Chunk.generation` numbers both).
+//! bred, the archive is a pure function of seed and config, whoever evaluated what. What the
+//! chunks are, and what becomes of their results as they arrive, is the coordinator's
+//! [`Work`]: a map's offspring placed in their niches, or an outside batch's walks kept as they
+//! are. Here and in `dispatch`, a "generation" is the unit that goes out and comes back whole,
+//! numbered in order: a map's batch of offspring, or one outside batch (the wire's
+//! `Chunk.generation` numbers both).
 
-use crate::dispatch::{ChunkId, Collected, Dispatcher, Lease, Submission};
-use gaitmap_common::qd::cvt::Centroids;
-use gaitmap_common::qd::engine::{Located, Results};
+use crate::dispatch::{ChunkId, Dispatcher, Lease, Submission, Taken};
+use crate::work::{MapOffspring, Work};
 use gaitmap_proto::PROTOCOL_VERSION;
 use std::collections::HashMap;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -92,33 +91,6 @@ impl std::fmt::Display for JoinRefusal {
 /// A worker that sends this many malformed results is dropped.
 pub const MAX_REJECTIONS: u32 = 5;
 
-/// What the coordinator does with a chunk's results when they arrive, before its lock: the
-/// costly part of taking them runs on the submitting thread.
-pub trait Intake: Send + Sync {
-    /// What a worker returns for a chunk.
-    type Returned: Send;
-    /// What the dispatcher keeps until the chunk's generation is complete.
-    type Kept: Collected + Send;
-    /// Values per descriptor.
-    fn descriptor_dim(&self) -> usize;
-    /// Prepares returned results for keeping.
-    fn take(&self, returned: Self::Returned) -> Self::Kept;
-}
-
-/// A map's offspring: their results are placed in the niches of the run's CVT as they arrive.
-pub struct MapOffspring(pub Arc<Centroids>);
-
-impl Intake for MapOffspring {
-    type Returned = Results;
-    type Kept = Located;
-    fn descriptor_dim(&self) -> usize {
-        self.0.dim
-    }
-    fn take(&self, returned: Results) -> Located {
-        returned.locate(&self.0)
-    }
-}
-
 struct State<R> {
     dispatcher: Dispatcher<R>,
     workers: HashMap<u64, WorkerRecord>,
@@ -128,40 +100,34 @@ struct State<R> {
 }
 
 /// Shared by the run loop (or the batch queue), local worker threads and the gRPC service.
-pub struct Coordinator<I: Intake = MapOffspring> {
-    state: Mutex<State<I::Kept>>,
+pub struct Coordinator<W: Work> {
+    state: Mutex<State<W::Kept>>,
     /// Signalled when a generation completes, new work appears, or the run finishes.
     changed: Condvar,
     /// The same signal for asynchronous waiters (long-polling leases wait on it without holding
     /// a thread each, which a thousand workers would otherwise need).
     epoch: tokio::sync::watch::Sender<u64>,
-    /// What submitted results go through before they are taken.
-    intake: Arc<I>,
+    /// What the chunks are and what becomes of their results.
+    work: Arc<W>,
     /// The fingerprint every worker must report.
     pub fingerprint: String,
     /// How long a lease lasts without a heartbeat.
     pub lease_time: Duration,
 }
 
-impl<I: Intake> Coordinator<I> {
-    /// A coordinator for genomes of `genome_len` genes whose results go through `intake`
-    /// (a map's CVT), chunks of `chunk_size`, and workers whose fingerprint must equal
-    /// `fingerprint`.
+impl<W: Work> Coordinator<W> {
+    /// A coordinator of `work` on genomes of `genome_len` genes, in chunks of `chunk_size`, for
+    /// workers whose fingerprint must equal `fingerprint`.
     pub fn new(
         genome_len: usize,
-        intake: Arc<I>,
+        work: Arc<W>,
         chunk_size: usize,
         lease_time: Duration,
         fingerprint: String,
-    ) -> Coordinator<I> {
+    ) -> Coordinator<W> {
         Coordinator {
             state: Mutex::new(State {
-                dispatcher: Dispatcher::new(
-                    genome_len,
-                    intake.descriptor_dim(),
-                    chunk_size,
-                    lease_time,
-                ),
+                dispatcher: Dispatcher::new(genome_len, chunk_size, lease_time),
                 workers: HashMap::new(),
                 next_worker: 1,
                 finished: false,
@@ -169,18 +135,18 @@ impl<I: Intake> Coordinator<I> {
             }),
             changed: Condvar::new(),
             epoch: tokio::sync::watch::Sender::new(0),
-            intake,
+            work,
             fingerprint,
             lease_time,
         }
     }
 
-    /// What submitted results go through.
-    pub fn intake(&self) -> &I {
-        &self.intake
+    /// What the chunks are.
+    pub fn work(&self) -> &W {
+        &self.work
     }
 
-    fn lock(&self) -> MutexGuard<'_, State<I::Kept>> {
+    fn lock(&self) -> MutexGuard<'_, State<W::Kept>> {
         // A panic while holding the lock would be a bug; the state stays usable for shutdown.
         self.state
             .lock()
@@ -263,17 +229,17 @@ impl<I: Intake> Coordinator<I> {
     }
 
     /// Takes several chunks' results under one lock; a worker that keeps sending malformed ones
-    /// is dropped. Outcomes come in the order of `chunks`. The intake runs first, on the
-    /// caller's thread (a local worker's, a gRPC call's), so the lock and the run loop never
-    /// wait for it (a map's niches are found there).
+    /// is dropped. Outcomes come in the order of `chunks`. The work takes the results first, on
+    /// the caller's thread (a local worker's, a gRPC call's), so the lock and the run loop
+    /// never wait for it (a map's niches are found there).
     pub fn submit(
         &self,
         worker: u64,
-        chunks: impl IntoIterator<Item = (ChunkId, I::Returned)>,
+        chunks: impl IntoIterator<Item = (ChunkId, W::Returned)>,
     ) -> Vec<Submission> {
-        let located: Vec<(ChunkId, I::Kept)> = chunks
+        let located: Vec<(ChunkId, Taken<W::Kept>)> = chunks
             .into_iter()
-            .map(|(chunk, results)| (chunk, self.intake.take(results)))
+            .map(|(chunk, results)| (chunk, self.work.take(results)))
             .collect();
         let mut s = self.lock();
         let mut wake = false;
@@ -299,10 +265,10 @@ impl<I: Intake> Coordinator<I> {
 
     fn submit_one(
         &self,
-        s: &mut State<I::Kept>,
+        s: &mut State<W::Kept>,
         worker: u64,
         chunk: ChunkId,
-        results: I::Kept,
+        results: Taken<W::Kept>,
     ) -> Submission {
         let outcome = s.dispatcher.submit(worker, chunk, results);
         match &outcome {
@@ -448,10 +414,15 @@ impl<I: Intake> Coordinator<I> {
     /// Waits for the oldest generation in flight to complete and returns its number, its
     /// genomes and their results, both in genome order; None when `stop` is raised first.
     /// `stop` is asked without the coordinator's lock, so it may ask the coordinator.
-    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(u64, Vec<f64>, I::Kept)> {
+    pub fn next_complete(&self, stop: &dyn Fn() -> bool) -> Option<(u64, Vec<f64>, W::Kept)> {
         loop {
-            if let Some(complete) = self.lock().dispatcher.take_complete() {
-                return Some(complete);
+            let complete = self.lock().dispatcher.take_complete();
+            if let Some((generation, genomes, chunks)) = complete {
+                let mut results = W::Kept::default();
+                for chunk in chunks {
+                    W::append(&mut results, chunk);
+                }
+                return Some((generation, genomes, results));
             }
             if stop() {
                 return None;
@@ -505,13 +476,21 @@ pub fn local_worker(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::work::MapTask;
+    use gaitmap_common::qd::cvt::Centroids;
+    use gaitmap_common::qd::engine::Results;
+    use gaitmap_common::qd::evaluators::Task;
 
     /// A coordinator of 2-gene genomes over 4 niches on a line, at 0.125, 0.375, 0.625, 0.875.
-    fn coordinator() -> Coordinator {
+    fn coordinator() -> Coordinator<MapOffspring> {
         let centroids = Centroids::new(vec![0.125, 0.375, 0.625, 0.875], 1);
+        let task = MapTask {
+            task: Task::Rastrigin,
+            duration: 5.0,
+        };
         Coordinator::new(
             2,
-            Arc::new(MapOffspring(Arc::new(centroids))),
+            Arc::new(MapOffspring::new(Arc::new(centroids), task)),
             10,
             Duration::from_secs(30),
             "this build".into(),

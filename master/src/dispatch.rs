@@ -7,11 +7,10 @@
 //! over complete, in the order they started, with results in genome order, so the archive never
 //! depends on which worker did what, or when.
 //!
-//! What a generation's results are is up to the caller ([`Collected`]): a map's located
-//! results, an outside batch's walks. Time is passed in by the caller, so the rules are tested
-//! without sleeping.
+//! What a chunk's results are is up to the caller (the coordinator's `work::Work`: a map's
+//! located results, an outside batch's walks); the dispatcher counts them and keeps them. Time
+//! is passed in by the caller, so the rules are tested without sleeping.
 
-use gaitmap_common::qd::engine::Located;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
@@ -54,55 +53,9 @@ pub enum Submission {
     Rejected(String),
 }
 
-/// The results of a chunk, as the dispatcher keeps them until their generation is complete.
-pub trait Collected: Clone + Default {
-    /// Why these cannot be the results of a chunk of `genomes` genomes with descriptors of
-    /// `descriptor_dim` values.
-    fn check(&self, genomes: usize, descriptor_dim: usize) -> Result<(), String>;
-    /// Appends the next chunk's results (a generation assembled in genome order).
-    fn append(&mut self, next: Self);
-}
-
-impl Collected for Located {
-    fn check(&self, n: usize, dim: usize) -> Result<(), String> {
-        check_results(&self.results.performance, &self.results.descriptors, n, dim)?;
-        if self.niches.len() != n {
-            return Err(format!("expected {n} niches, got {}", self.niches.len()));
-        }
-        Ok(())
-    }
-
-    fn append(&mut self, next: Located) {
-        self.extend(next);
-    }
-}
-
-/// Why `performance` and `descriptors` cannot be the results of `n` genomes with `dim`-value
-/// descriptors: the counts, a non-finite performance, a descriptor value outside [0, 1].
-pub fn check_results(
-    performance: &[f64],
-    descriptors: &[f64],
-    n: usize,
-    dim: usize,
-) -> Result<(), String> {
-    if performance.len() != n || descriptors.len() != n * dim {
-        return Err(format!(
-            "expected {n} results with {dim} descriptor values each, got {} performances and {} descriptor values",
-            performance.len(),
-            descriptors.len()
-        ));
-    }
-    if let Some(i) = performance.iter().position(|p| !p.is_finite()) {
-        return Err(format!("result {i} has a non-finite performance"));
-    }
-    if let Some(i) = descriptors.iter().position(|d| !(0.0..=1.0).contains(d)) {
-        return Err(format!(
-            "result {} has a descriptor value outside [0, 1]",
-            i / dim
-        ));
-    }
-    Ok(())
-}
+/// A chunk's results as the coordinator's work took them: what to keep and how many genomes it
+/// is for, or why the results are malformed.
+pub type Taken<R> = Result<(R, usize), String>;
 
 #[derive(Clone, Debug)]
 enum ChunkState {
@@ -129,9 +82,8 @@ impl<R> InFlight<R> {
 
 /// The generations in flight and who holds their chunks.
 #[derive(Debug)]
-pub struct Dispatcher<R = Located> {
+pub struct Dispatcher<R> {
     genome_len: usize,
-    descriptor_dim: usize,
     chunk_size: usize,
     lease_time: Duration,
     /// Oldest first.
@@ -142,17 +94,11 @@ pub struct Dispatcher<R = Located> {
     rejections: HashMap<u64, u32>,
 }
 
-impl<R: Collected> Dispatcher<R> {
-    /// A dispatcher for genomes of `genome_len` genes and descriptors of `descriptor_dim` values.
-    pub fn new(
-        genome_len: usize,
-        descriptor_dim: usize,
-        chunk_size: usize,
-        lease_time: Duration,
-    ) -> Dispatcher<R> {
+impl<R> Dispatcher<R> {
+    /// A dispatcher for genomes of `genome_len` genes in chunks of `chunk_size`.
+    pub fn new(genome_len: usize, chunk_size: usize, lease_time: Duration) -> Dispatcher<R> {
         Dispatcher {
             genome_len,
-            descriptor_dim,
             chunk_size: chunk_size.max(1),
             lease_time,
             in_flight: VecDeque::new(),
@@ -169,7 +115,7 @@ impl<R: Collected> Dispatcher<R> {
             generation,
             genomes,
             chunks: vec![ChunkState::Pending; chunks],
-            results: vec![None; chunks],
+            results: std::iter::repeat_with(|| None).take(chunks).collect(),
             done: 0,
         });
     }
@@ -252,15 +198,16 @@ impl<R: Collected> Dispatcher<R> {
         released
     }
 
-    /// Takes the results of a chunk from `worker`.
-    pub fn submit(&mut self, worker: u64, chunk: ChunkId, results: R) -> Submission {
+    /// Takes the results of a chunk from `worker`: kept when they are for as many genomes as
+    /// the chunk has, refused (and the chunk issued again) when malformed or miscounted.
+    pub fn submit(&mut self, worker: u64, chunk: ChunkId, taken: Taken<R>) -> Submission {
         let oldest = self.in_flight.front().map(|f| f.generation);
         if self.taken_up_to.is_some_and(|t| chunk.generation <= t)
             || oldest.is_some_and(|o| chunk.generation < o)
         {
             return Submission::Late;
         }
-        let (g, chunk_size, dim) = (self.genome_len, self.chunk_size, self.descriptor_dim);
+        let (g, chunk_size) = (self.genome_len, self.chunk_size);
         let Some(flight) = self
             .in_flight
             .iter_mut()
@@ -277,13 +224,23 @@ impl<R: Collected> Dispatcher<R> {
         }
         let genomes =
             (((index + 1) * chunk_size).min(flight.genomes.len() / g)) - index * chunk_size;
-        if let Err(why) = results.check(genomes, dim) {
-            if matches!(state, ChunkState::Leased { worker: w, .. } if *w == worker) {
-                flight.chunks[index] = ChunkState::Pending;
+        let counted = taken.and_then(|(results, count)| {
+            if count == genomes {
+                Ok(results)
+            } else {
+                Err(format!("expected {genomes} results, got {count}"))
             }
-            *self.rejections.entry(worker).or_default() += 1;
-            return Submission::Rejected(why);
-        }
+        });
+        let results = match counted {
+            Ok(results) => results,
+            Err(why) => {
+                if matches!(state, ChunkState::Leased { worker: w, .. } if *w == worker) {
+                    flight.chunks[index] = ChunkState::Pending;
+                }
+                *self.rejections.entry(worker).or_default() += 1;
+                return Submission::Rejected(why);
+            }
+        };
         flight.chunks[index] = ChunkState::Done;
         flight.results[index] = Some(results);
         flight.done += 1;
@@ -303,19 +260,16 @@ impl<R: Collected> Dispatcher<R> {
         self.in_flight.front().is_some_and(InFlight::is_complete)
     }
 
-    /// The oldest generation's number, genomes and results in genome order, once it is
-    /// complete. Younger generations wait for it, so generations come out in the order they
-    /// started.
-    pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, R)> {
+    /// The oldest generation's number, genomes and its chunks' results in genome order, once
+    /// it is complete. Younger generations wait for it, so generations come out in the order
+    /// they started.
+    pub fn take_complete(&mut self) -> Option<(u64, Vec<f64>, Vec<R>)> {
         if !self.oldest_is_complete() {
             return None;
         }
         let flight = self.in_flight.pop_front()?;
-        let mut results = R::default();
-        for r in flight.results.into_iter().flatten() {
-            results.append(r);
-        }
         self.taken_up_to = Some(flight.generation);
+        let results = flight.results.into_iter().flatten().collect();
         Some((flight.generation, flight.genomes, results))
     }
 }
@@ -332,25 +286,15 @@ fn is_leasable(state: &ChunkState, now: Instant) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gaitmap_common::qd::engine::Results;
 
-    /// The results of a chunk of `n` genomes, every one with performance `value`, in niche `niche`.
-    fn located(n: usize, value: f64, niche: u32) -> Located {
-        Located {
-            results: Results {
-                performance: vec![value; n],
-                descriptors: vec![0.5; n * 2],
-            },
-            niches: vec![niche; n],
-        }
+    /// The results of a chunk of `n` genomes, every one with performance `value`, as the work
+    /// took them (the dispatcher keeps anything; here each chunk's performances).
+    fn results(n: usize, value: f64) -> Taken<Vec<f64>> {
+        Ok((vec![value; n], n))
     }
 
-    fn results(n: usize, value: f64) -> Located {
-        located(n, value, 0)
-    }
-
-    fn dispatcher() -> Dispatcher {
-        let mut d = Dispatcher::new(3, 2, 10, Duration::from_secs(30));
+    fn dispatcher() -> Dispatcher<Vec<f64>> {
+        let mut d = Dispatcher::new(3, 10, Duration::from_secs(30));
         d.start(7, (0..25 * 3).map(|i| i as f64 / 100.0).collect());
         d
     }
@@ -388,35 +332,14 @@ mod tests {
             let r = d.submit(1, lease.chunk, results(n, value));
             assert!(matches!(r, Submission::Accepted { .. }));
         }
-        let (generation, genomes, r) = d.take_complete().unwrap();
+        let (generation, genomes, chunks) = d.take_complete().unwrap();
+        let performance = chunks.concat();
+        assert_eq!((generation, genomes.len(), performance.len()), (7, 75, 25));
         assert_eq!(
-            (generation, genomes.len(), r.results.performance.len()),
-            (7, 75, 25)
-        );
-        assert_eq!(
-            &r.results.performance[..11],
+            &performance[..11],
             &[1.0; 10].iter().chain(&[2.0]).copied().collect::<Vec<_>>()[..]
         );
         assert!(d.generations().is_empty());
-    }
-
-    #[test]
-    fn niches_come_back_in_genome_order_with_their_results() {
-        let mut d = dispatcher();
-        let t = Instant::now();
-        for lease in d.lease(1, 3, t).into_iter().rev() {
-            let n = lease.genomes.len() / 3;
-            let niche = 100 + lease.chunk.index;
-            d.submit(1, lease.chunk, located(n, niche as f64, niche));
-        }
-        let (_, _, r) = d.take_complete().unwrap();
-        let expected: Vec<u32> = [(100, 10), (101, 10), (102, 5)]
-            .into_iter()
-            .flat_map(|(niche, n)| std::iter::repeat_n(niche, n))
-            .collect();
-        assert_eq!(r.niches, expected);
-        let performance: Vec<u32> = r.results.performance.iter().map(|&p| p as u32).collect();
-        assert_eq!(performance, expected);
     }
 
     #[test]
@@ -502,17 +425,27 @@ mod tests {
             Submission::Unknown
         );
 
+        // Results the work found malformed, and results for the wrong number of genomes.
         let next = d.lease(5, 1, now).remove(0);
-        let mut nan = results(10, 1.0);
-        nan.results.performance[3] = f64::NAN;
+        let malformed = || Err("result 3 has a non-finite performance".to_string());
         assert_eq!(
-            d.submit(5, next.chunk, nan),
+            d.submit(5, next.chunk, malformed()),
             Submission::Rejected("result 3 has a non-finite performance".into())
         );
-        let mut outside = results(10, 1.0);
-        outside.results.descriptors[4] = 1.5;
+        assert_eq!(
+            d.submit(
+                1,
+                ChunkId {
+                    generation: 8,
+                    index: 0
+                },
+                malformed()
+            ),
+            Submission::Unknown,
+            "a chunk never issued is unknown, whatever its results"
+        );
         assert!(
-            matches!(d.submit(5, next.chunk, outside), Submission::Rejected(why) if why.contains("outside [0, 1]"))
+            matches!(d.submit(5, next.chunk, malformed()), Submission::Rejected(why) if why.contains("non-finite"))
         );
         assert!(
             matches!(d.submit(5, next.chunk, results(9, 1.0)), Submission::Rejected(why) if why.starts_with("expected 10 results"))
@@ -557,12 +490,10 @@ mod tests {
             d.submit(3, lease.chunk, results(lease.genomes.len() / 3, 7.0));
         }
         let (g, _, r) = d.take_complete().unwrap();
-        assert_eq!(
-            (g, r.results.performance.len(), r.results.performance[0]),
-            (7, 25, 7.0)
-        );
+        let r = r.concat();
+        assert_eq!((g, r.len(), r[0]), (7, 25, 7.0));
         let (g, genomes, r) = d.take_complete().unwrap();
-        assert_eq!((g, genomes.len(), r.results.performance.len()), (8, 36, 12));
+        assert_eq!((g, genomes.len(), r.concat().len()), (8, 36, 12));
         assert!(d.take_complete().is_none());
         assert_eq!(
             d.submit(

@@ -37,7 +37,6 @@ pub fn serve(
     let services = server::Services::new(access.token.clone())
         .evaluation(EvaluationService {
             coordinator: coordinator.clone(),
-            map: None,
         })
         .batches(BatchService { queue });
     let server = server::spawn(listen, services, access)?;

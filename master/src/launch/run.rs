@@ -3,7 +3,7 @@
 //! over gRPC for remote workers and clients), for as long as it runs.
 
 use crate::net::auth::Access;
-use crate::net::evaluation::{EvaluationService, MapTask};
+use crate::net::evaluation::EvaluationService;
 use crate::net::source::MapToServe;
 use crate::net::{http, server};
 use crate::run::{Outcome, Prepared};
@@ -49,10 +49,6 @@ pub fn launch(run: Prepared, services: &Services, stop: &AtomicBool) -> Result<O
             let offered = server::Services::new(services.access.token.clone())
                 .evaluation(EvaluationService {
                     coordinator: run.coordinator().clone(),
-                    map: Some(MapTask {
-                        task: config.task,
-                        duration: config.duration,
-                    }),
                 })
                 .archive(MapToServe::Run(run.map().clone()), config.to_toml());
             Some(server::spawn(addr, offered, services.access.clone())?)

@@ -2,38 +2,14 @@
 //! messages the command line and the Python package give, then walked on the workers through
 //! the batch queue.
 
-use crate::batch_queue::{BatchQueue, OutsideBatches};
-use crate::net::evaluation::WireIntake;
+use crate::batch_queue::BatchQueue;
 use gaitmap_common::hexapod::genome::GENOME_LEN;
-use gaitmap_common::sim::walk::{self, Walk, Walks};
+use gaitmap_common::sim::walk::{self, Walk};
 use gaitmap_common::sim::SimSettings;
 use gaitmap_proto as pb;
 use gaitmap_proto::MAX_GENOMES_PER_BATCH;
 use std::sync::Arc;
 use tonic::{Request, Response, Status};
-
-/// A batch's chunks carry its walk settings; workers return how each walk ended.
-impl WireIntake for OutsideBatches {
-    fn walk(&self, generation: u64) -> Option<pb::WalkSettings> {
-        OutsideBatches::walk(self, generation).map(|walk| pb::WalkSettings {
-            failed_legs: walk.failed.legs().into_iter().map(|l| l as u32).collect(),
-            duration_s: walk.duration,
-        })
-    }
-    fn returned(chunk: pb::ChunkResults) -> Walks {
-        Walks {
-            performance: chunk.performance,
-            descriptors: chunk.descriptors,
-            // A negative ending is no ending: the intake's check refuses it.
-            endings: chunk
-                .endings
-                .into_iter()
-                .map(|e| usize::try_from(e).unwrap_or(usize::MAX))
-                .collect(),
-            stop_steps: chunk.stop_steps,
-        }
-    }
-}
 
 /// The batch service over a queue.
 pub struct BatchService {

@@ -2,9 +2,10 @@
 //! leases alive through it, for a map's generations and for outside batches alike. Every
 //! message is validated; the coordinator does the bookkeeping.
 
-use crate::coordinator::{Coordinator, Intake, MapOffspring};
+use crate::coordinator::Coordinator;
 use crate::dispatch::{ChunkId, Submission};
-use gaitmap_common::qd::engine::Results;
+use crate::net::wire::{walk_settings, SentResults};
+use crate::work::Work;
 use gaitmap_common::qd::evaluators::Task;
 use gaitmap_proto as pb;
 use gaitmap_proto::MAX_CHUNKS_PER_CALL;
@@ -14,47 +15,13 @@ use tonic::{Request, Response, Status};
 /// How long a lease request waits for work before answering empty-handed.
 pub const LONG_POLL: std::time::Duration = std::time::Duration::from_secs(1);
 
-/// An intake as the wire sees it: what a chunk carries beyond its genomes, and how a worker's
-/// results become the intake's.
-pub trait WireIntake: Intake + 'static {
-    /// How to walk the chunks of `generation`, when they are an outside batch's.
-    fn walk(&self, generation: u64) -> Option<pb::WalkSettings>;
-    /// A chunk's results as the worker sent them.
-    fn returned(chunk: pb::ChunkResults) -> Self::Returned;
-}
-
-/// A map's generations: genomes only; the walk is the run's.
-impl WireIntake for MapOffspring {
-    fn walk(&self, _generation: u64) -> Option<pb::WalkSettings> {
-        None
-    }
-    fn returned(chunk: pb::ChunkResults) -> Results {
-        Results {
-            performance: chunk.performance,
-            descriptors: chunk.descriptors,
-        }
-    }
-}
-
-/// The evaluation service over a coordinator.
-pub struct EvaluationService<I: WireIntake = MapOffspring> {
+/// The evaluation service over a coordinator of `W`.
+pub struct EvaluationService<W: Work> {
     /// Where the work comes from and the results go.
-    pub coordinator: Arc<Coordinator<I>>,
-    /// The map's task, when the chunks are a map's; none for a master that only walks outside
-    /// batches (each chunk carries its walk).
-    pub map: Option<MapTask>,
+    pub coordinator: Arc<Coordinator<W>>,
 }
 
-/// What a map's chunks are evaluated with.
-#[derive(Clone, Copy, Debug)]
-pub struct MapTask {
-    /// The task.
-    pub task: Task,
-    /// Seconds of walking per evaluation (the hexapod's).
-    pub duration: f64,
-}
-
-impl<I: WireIntake> EvaluationService<I> {
+impl<W: Work> EvaluationService<W> {
     fn known(&self, worker: u64) -> Result<(), Status> {
         if self.coordinator.knows(worker) {
             Ok(())
@@ -67,7 +34,11 @@ impl<I: WireIntake> EvaluationService<I> {
 }
 
 #[tonic::async_trait]
-impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
+impl<W> pb::evaluation_server::Evaluation for EvaluationService<W>
+where
+    W: Work,
+    W::Returned: From<SentResults>,
+{
     async fn join(
         &self,
         request: Request<pb::JoinRequest>,
@@ -78,7 +49,7 @@ impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
             .join(&r.name, r.threads, r.protocol, &r.fingerprint)
             .map_err(|refusal| Status::failed_precondition(refusal.to_string()))?;
         // Without a map the chunks are outside batches: hexapod genomes walked as each says.
-        let (task, duration_s, shape) = match self.map {
+        let (task, duration_s, shape) = match self.coordinator.work().task() {
             Some(map) => (map.task.name(), map.duration, map.task),
             None => ("", 0.0, Task::Hexapod),
         };
@@ -118,14 +89,14 @@ impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
             }
         }
         let (leases, finished) = attempt;
-        let intake = self.coordinator.intake();
+        let work = self.coordinator.work();
         let chunks: Vec<pb::Chunk> = leases
             .into_iter()
             .map(|l| pb::Chunk {
                 generation: l.chunk.generation,
                 index: l.chunk.index,
                 genomes: l.genomes,
-                walk: intake.walk(l.chunk.generation),
+                walk: work.walk(l.chunk.generation).as_ref().map(walk_settings),
             })
             .collect();
         // The long poll already waited: an empty answer may be retried at once.
@@ -158,7 +129,7 @@ impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
                     generation: c.generation,
                     index: c.index,
                 };
-                (id, I::returned(c))
+                (id, W::Returned::from(SentResults(c)))
             });
             coordinator.submit(worker, chunks.collect::<Vec<_>>())
         })
@@ -247,9 +218,12 @@ impl<I: WireIntake> pb::evaluation_server::Evaluation for EvaluationService<I> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::batch_queue::OutsideBatches;
+    use crate::work::{MapOffspring, MapTask};
     use gaitmap_common::hexapod::genome::GENOME_LEN;
     use gaitmap_common::hexapod::robot::LEG_COUNT;
     use gaitmap_common::qd::cvt::Centroids;
+    use gaitmap_common::qd::engine::Results;
     use gaitmap_proto::PROTOCOL_VERSION;
     use pb::evaluation_server::Evaluation;
     use std::time::Duration;
@@ -259,19 +233,22 @@ mod tests {
     /// generation's chunks as soon as they exist, instead of an empty answer.
     #[tokio::test]
     async fn an_empty_lease_waits_through_changes_that_bring_it_nothing() {
+        let task = MapTask {
+            task: Task::Rastrigin,
+            duration: 5.0,
+        };
         let coordinator = Arc::new(Coordinator::new(
             2,
-            Arc::new(MapOffspring(Arc::new(Centroids::new(vec![0.5], 1)))),
+            Arc::new(MapOffspring::new(
+                Arc::new(Centroids::new(vec![0.5], 1)),
+                task,
+            )),
             10,
             Duration::from_secs(30),
             "this build".into(),
         ));
         let service = Arc::new(EvaluationService {
             coordinator: coordinator.clone(),
-            map: Some(MapTask {
-                task: Task::Rastrigin,
-                duration: 5.0,
-            }),
         });
         let join = |name| coordinator.join(name, 1, PROTOCOL_VERSION, "this build");
         let (idle, busy) = (join("idle").unwrap(), join("busy").unwrap());
@@ -318,41 +295,44 @@ mod tests {
         );
     }
 
-    /// A map's master names its task and walk length at join; a master without a map names
+    /// What a worker joining a coordinator of `work` is told.
+    async fn join<W>(work: W) -> pb::JoinReply
+    where
+        W: Work,
+        W::Returned: From<SentResults>,
+    {
+        let coordinator = Arc::new(Coordinator::new(
+            GENOME_LEN,
+            Arc::new(work),
+            10,
+            Duration::from_secs(30),
+            "this build".into(),
+        ));
+        let request = pb::JoinRequest {
+            name: "w".into(),
+            threads: 1,
+            fingerprint: "this build".into(),
+            protocol: PROTOCOL_VERSION,
+        };
+        EvaluationService { coordinator }
+            .join(Request::new(request))
+            .await
+            .unwrap()
+            .into_inner()
+    }
+
+    /// A map's master names its task and walk length at join; a master of outside batches names
     /// none, so its workers build no map evaluator, and still gives the walks' genome shape.
     #[tokio::test]
     async fn the_join_reply_names_the_map_task_only_when_there_is_a_map() {
-        let join = |map: Option<MapTask>| async move {
-            let coordinator = Arc::new(Coordinator::new(
-                GENOME_LEN,
-                Arc::new(MapOffspring(Arc::new(Centroids::new(
-                    vec![0.5; LEG_COUNT],
-                    LEG_COUNT,
-                )))),
-                10,
-                Duration::from_secs(30),
-                "this build".into(),
-            ));
-            let service = EvaluationService { coordinator, map };
-            let request = pb::JoinRequest {
-                name: "w".into(),
-                threads: 1,
-                fingerprint: "this build".into(),
-                protocol: PROTOCOL_VERSION,
-            };
-            service
-                .join(Request::new(request))
-                .await
-                .unwrap()
-                .into_inner()
-        };
-        let mapped = join(Some(MapTask {
+        let centroids = Arc::new(Centroids::new(vec![0.5; LEG_COUNT], LEG_COUNT));
+        let task = MapTask {
             task: Task::Hexapod,
             duration: 3.0,
-        }))
-        .await;
+        };
+        let mapped = join(MapOffspring::new(centroids, task)).await;
         assert_eq!((mapped.task.as_str(), mapped.duration_s), ("hexapod", 3.0));
-        let backend = join(None).await;
+        let backend = join(OutsideBatches::default()).await;
         assert_eq!((backend.task.as_str(), backend.duration_s), ("", 0.0));
         assert_eq!(
             (backend.genome_len, backend.descriptor_dim),

@@ -8,6 +8,7 @@
 
 use crate::coordinator::Coordinator;
 use crate::net::source::MapToServe;
+use crate::work::MapOffspring;
 use anyhow::{Context, Result};
 use gaitmap_proto::token::Token;
 use gaitmap_rundir::config::Scheduling;
@@ -41,7 +42,7 @@ pub struct Sources {
 #[derive(Clone)]
 pub struct RunSources {
     /// The workers and their leases.
-    pub coordinator: Arc<Coordinator>,
+    pub coordinator: Arc<Coordinator<MapOffspring>>,
     /// Evaluations already done when this session started (a resumed run).
     pub evaluations_at_start: u64,
     /// When this session started.

@@ -4,8 +4,10 @@
 use crate::net::archive::ArchiveService;
 use crate::net::auth::{Access, RequireToken};
 use crate::net::batches::BatchService;
-use crate::net::evaluation::{EvaluationService, WireIntake};
+use crate::net::evaluation::EvaluationService;
 use crate::net::source::MapToServe;
+use crate::net::wire::SentResults;
+use crate::work::Work;
 use anyhow::{Context, Result};
 use gaitmap_proto::archive_server::ArchiveServer;
 use gaitmap_proto::batches_server::BatchesServer;
@@ -40,7 +42,11 @@ impl Services {
     }
 
     /// The evaluation service, for workers.
-    pub fn evaluation<I: WireIntake>(mut self, service: EvaluationService<I>) -> Services {
+    pub fn evaluation<W>(mut self, service: EvaluationService<W>) -> Services
+    where
+        W: Work,
+        W::Returned: From<SentResults>,
+    {
         let server = EvaluationServer::new(service)
             .max_decoding_message_size(gaitmap_proto::MAX_EVALUATION_MESSAGE_BYTES);
         self.routes = self.routes.add_service(InterceptedService::new(

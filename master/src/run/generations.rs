@@ -7,8 +7,9 @@ use super::checkpoint;
 use super::directory::RunDir;
 use super::live::LiveMap;
 use super::progress::GenerationProgress;
-use crate::coordinator::{local_worker, Coordinator, MapOffspring};
+use crate::coordinator::{local_worker, Coordinator};
 use crate::dispatch::CHUNK_SIZE;
+use crate::work::{MapOffspring, MapTask};
 use anyhow::Result;
 use gaitmap_common::qd::engine::{Evaluator, Inserted, MapElites};
 use gaitmap_rundir::config::RunConfig;
@@ -59,7 +60,7 @@ pub struct Prepared {
     pub config: RunConfig,
     run_dir: RunDir,
     map: Arc<LiveMap>,
-    coordinator: Arc<Coordinator>,
+    coordinator: Arc<Coordinator<MapOffspring>>,
     evaluator: Box<dyn Evaluator + Send>,
     fingerprint: String,
     evaluations_at_start: u64,
@@ -88,7 +89,13 @@ impl Prepared {
         let evaluator = config.task.evaluator(config.duration, 1)?;
         let coordinator = Arc::new(Coordinator::new(
             config.task.genome_len(),
-            Arc::new(MapOffspring(centroids)),
+            Arc::new(MapOffspring::new(
+                centroids,
+                MapTask {
+                    task: config.task,
+                    duration: config.duration,
+                },
+            )),
             CHUNK_SIZE,
             settings.lease_time,
             fingerprint.clone(),
@@ -116,7 +123,7 @@ impl Prepared {
     }
 
     /// The coordinator every worker leases from.
-    pub fn coordinator(&self) -> &Arc<Coordinator> {
+    pub fn coordinator(&self) -> &Arc<Coordinator<MapOffspring>> {
         &self.coordinator
     }
 
@@ -203,7 +210,7 @@ struct Loop<'a> {
     local_workers: usize,
     run_dir: &'a mut RunDir,
     map: &'a LiveMap,
-    coordinator: &'a Coordinator,
+    coordinator: &'a Coordinator<MapOffspring>,
     fingerprint: &'a str,
     progress: &'a mut GenerationProgress,
     checkpoint_every: Duration,
