@@ -5,7 +5,7 @@
 //! numbers the batches and gives each caller its own results.
 
 use crate::coordinator::Coordinator;
-use crate::work::{check_results, MapTask, Work};
+use crate::work::{check_results, Malformed, MapTask, Work};
 use gaitmap_common::hexapod::robot::LEG_COUNT;
 use gaitmap_common::sim::walk::{Walk, Walks};
 use gaitmap_common::sim::OUTCOMES;
@@ -35,17 +35,17 @@ impl Work for OutsideBatches {
     fn walk(&self, generation: u64) -> Option<Walk> {
         self.walks().get(&generation).copied()
     }
-    fn take(&self, walks: Walks) -> Result<(Walks, usize), String> {
+    fn take(&self, walks: Walks) -> Result<(Walks, usize), Malformed> {
         let n = check_results(&walks.performance, &walks.descriptors, LEG_COUNT)?;
         if walks.endings.len() != n || walks.stop_steps.len() != n {
-            return Err(format!(
-                "expected {n} endings and stop steps, got {} and {}",
-                walks.endings.len(),
-                walks.stop_steps.len()
-            ));
+            return Err(Malformed::Endings {
+                results: n,
+                endings: walks.endings.len(),
+                stop_steps: walks.stop_steps.len(),
+            });
         }
         if let Some(i) = walks.endings.iter().position(|&e| e >= OUTCOMES.len()) {
-            return Err(format!("result {i} has an unknown ending"));
+            return Err(Malformed::UnknownEnding(i));
         }
         Ok((walks, n))
     }

@@ -283,7 +283,7 @@ impl<W: Work> Coordinator<W> {
                     worker,
                     generation = chunk.generation,
                     chunk = chunk.index,
-                    why,
+                    %why,
                     "rejected malformed results"
                 );
                 if s.dispatcher.rejections(worker) >= MAX_REJECTIONS {

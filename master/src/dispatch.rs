@@ -11,6 +11,7 @@
 //! located results, an outside batch's walks); the dispatcher counts them and keeps them. Time
 //! is passed in by the caller, so the rules are tested without sleeping.
 
+use crate::work::Malformed;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
@@ -50,12 +51,12 @@ pub enum Submission {
     /// The dispatcher never issued this chunk.
     Unknown,
     /// The results are malformed; the chunk will be issued again.
-    Rejected(String),
+    Rejected(Malformed),
 }
 
 /// A chunk's results as the coordinator's work took them: what to keep and how many genomes it
 /// is for, or why the results are malformed.
-pub type Taken<R> = Result<(R, usize), String>;
+pub type Taken<R> = Result<(R, usize), Malformed>;
 
 #[derive(Clone, Debug)]
 enum ChunkState {
@@ -228,7 +229,10 @@ impl<R> Dispatcher<R> {
             if count == genomes {
                 Ok(results)
             } else {
-                Err(format!("expected {genomes} results, got {count}"))
+                Err(Malformed::Count {
+                    expected: genomes,
+                    got: count,
+                })
             }
         });
         let results = match counted {
@@ -427,10 +431,10 @@ mod tests {
 
         // Results the work found malformed, and results for the wrong number of genomes.
         let next = d.lease(5, 1, now).remove(0);
-        let malformed = || Err("result 3 has a non-finite performance".to_string());
+        let malformed = || Err(Malformed::NonFinite(3));
         assert_eq!(
             d.submit(5, next.chunk, malformed()),
-            Submission::Rejected("result 3 has a non-finite performance".into())
+            Submission::Rejected(Malformed::NonFinite(3))
         );
         assert_eq!(
             d.submit(
@@ -445,10 +449,10 @@ mod tests {
             "a chunk never issued is unknown, whatever its results"
         );
         assert!(
-            matches!(d.submit(5, next.chunk, malformed()), Submission::Rejected(why) if why.contains("non-finite"))
+            matches!(d.submit(5, next.chunk, malformed()), Submission::Rejected(why) if why.to_string().contains("non-finite"))
         );
         assert!(
-            matches!(d.submit(5, next.chunk, results(9, 1.0)), Submission::Rejected(why) if why.starts_with("expected 10 results"))
+            matches!(d.submit(5, next.chunk, results(9, 1.0)), Submission::Rejected(why) if why.to_string().starts_with("expected 10 results"))
         );
         assert_eq!(d.rejections(5), 3);
         // The rejected chunk is issued again.

@@ -25,7 +25,7 @@ pub trait Work: Send + Sync + 'static {
     /// A chunk's returned results checked and made ready for keeping, with the number of
     /// genomes they are for, or why they are malformed. It runs on the submitting thread,
     /// before the coordinator's lock: a map's niches are found here.
-    fn take(&self, returned: Self::Returned) -> Result<(Self::Kept, usize), String>;
+    fn take(&self, returned: Self::Returned) -> Result<(Self::Kept, usize), Malformed>;
     /// Appends the next chunk's kept results (a generation assembled in genome order).
     fn append(kept: &mut Self::Kept, next: Self::Kept);
 }
@@ -62,7 +62,7 @@ impl Work for MapOffspring {
     fn walk(&self, _generation: u64) -> Option<Walk> {
         None
     }
-    fn take(&self, returned: Results) -> Result<(Located, usize), String> {
+    fn take(&self, returned: Results) -> Result<(Located, usize), Malformed> {
         let n = check_results(
             &returned.performance,
             &returned.descriptors,
@@ -75,28 +75,69 @@ impl Work for MapOffspring {
     }
 }
 
+/// Why a chunk's results cannot be taken: the worker that sent them is told, and the chunk is
+/// issued again.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Malformed {
+    /// The descriptors do not match the performances.
+    #[error("{results} results need {dim} descriptor values each, got {values} descriptor values")]
+    Descriptors {
+        /// Performances sent.
+        results: usize,
+        /// Values per descriptor.
+        dim: usize,
+        /// Descriptor values sent.
+        values: usize,
+    },
+    /// A performance is NaN or infinite.
+    #[error("result {0} has a non-finite performance")]
+    NonFinite(usize),
+    /// A descriptor value lies outside [0, 1].
+    #[error("result {0} has a descriptor value outside [0, 1]")]
+    OutsideUnitRange(usize),
+    /// A walk's ending or stop step is missing.
+    #[error("expected {results} endings and stop steps, got {endings} and {stop_steps}")]
+    Endings {
+        /// Performances sent.
+        results: usize,
+        /// Endings sent.
+        endings: usize,
+        /// Stop steps sent.
+        stop_steps: usize,
+    },
+    /// An ending this build does not know.
+    #[error("result {0} has an unknown ending")]
+    UnknownEnding(usize),
+    /// The results are for another number of genomes than the chunk has.
+    #[error("expected {expected} results, got {got}")]
+    Count {
+        /// Genomes in the chunk.
+        expected: usize,
+        /// Results sent.
+        got: usize,
+    },
+}
+
 /// How many results `performance` and `descriptors` (`dim` values each) are, or why they cannot
-/// be results: mismatched counts, a non-finite performance, a descriptor value outside [0, 1].
+/// be results.
 pub fn check_results(
     performance: &[f64],
     descriptors: &[f64],
     dim: usize,
-) -> Result<usize, String> {
+) -> Result<usize, Malformed> {
     let n = performance.len();
     if descriptors.len() != n * dim {
-        return Err(format!(
-            "{n} results need {dim} descriptor values each, got {} descriptor values",
-            descriptors.len()
-        ));
+        return Err(Malformed::Descriptors {
+            results: n,
+            dim,
+            values: descriptors.len(),
+        });
     }
     if let Some(i) = performance.iter().position(|p| !p.is_finite()) {
-        return Err(format!("result {i} has a non-finite performance"));
+        return Err(Malformed::NonFinite(i));
     }
     if let Some(i) = descriptors.iter().position(|d| !(0.0..=1.0).contains(d)) {
-        return Err(format!(
-            "result {} has a descriptor value outside [0, 1]",
-            i / dim
-        ));
+        return Err(Malformed::OutsideUnitRange(i / dim));
     }
     Ok(n)
 }
@@ -129,19 +170,19 @@ mod tests {
         let mut nan = results(10);
         nan.performance[3] = f64::NAN;
         assert_eq!(
-            work.take(nan).unwrap_err(),
+            work.take(nan).unwrap_err().to_string(),
             "result 3 has a non-finite performance"
         );
         let mut outside = results(10);
         outside.descriptors[4] = 1.5;
         assert_eq!(
-            work.take(outside).unwrap_err(),
+            work.take(outside).unwrap_err().to_string(),
             "result 4 has a descriptor value outside [0, 1]"
         );
         let mut short = results(10);
         short.descriptors.pop();
         assert_eq!(
-            work.take(short).unwrap_err(),
+            work.take(short).unwrap_err().to_string(),
             "10 results need 1 descriptor values each, got 9 descriptor values"
         );
     }

@@ -145,7 +145,7 @@ where
                     Submission::Unknown => {
                         (Outcome::Unknown, "no such chunk was issued".to_string())
                     }
-                    Submission::Rejected(why) => (Outcome::Rejected, why),
+                    Submission::Rejected(why) => (Outcome::Rejected, why.to_string()),
                 };
                 pb::ChunkOutcome {
                     outcome: outcome as i32,
