@@ -53,9 +53,10 @@ FAILURE_FITNESS = {20000: -1.0, 40000: 0.0}
 
 def read_log(path):
     """(evaluations, filled niches, max m/s, mean m/s, filled niches as the run counted them for
-    its switch to offspring) per batch of a gaitmap log.dat."""
+    its switch to offspring) per batch of a gaitmap log.dat (or log.dat.gz)."""
     rows = []
-    with open(path) as f:
+    opener = gzip.open if str(path).endswith(".gz") else open
+    with opener(path, "rt") as f:
         for line in f:
             fields = line.split()
             if fields:

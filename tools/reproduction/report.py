@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The tables of an adaptation experiment: Part B of REPRODUCTION.md (through part_b.py), and
+"""The tables of an adaptation experiment: Parts B and C of REPRODUCTION.md (through adaptation_parts.py), and
 any experiment directory that tools/reproduction/run.sh or the gaitmap-experiments commands
 left behind.
 
@@ -113,11 +113,14 @@ def legs_named(failed):
 
 
 def per_map(records, scenarios, value=lambda r: r["speed_m_per_s"]):
-    """Each map's mean of `value` over its adapted runs in `scenarios`, by map name."""
+    """Each map's mean of `value` over its adapted runs in `scenarios`, by map name (a map whose
+    every value is None has none)."""
     by = {}
     for r in records:
         if r["kind"] == "adapted" and r["scenario"] in scenarios:
-            by.setdefault(r["map"], []).append(value(r))
+            v = value(r)
+            if v is not None:
+                by.setdefault(r["map"], []).append(v)
     return {name: mean(v) for name, v in by.items()}
 
 
@@ -127,8 +130,9 @@ def adapted_s1_s3(records):
 
 
 def kept_from_intact(best):
-    """A record's adapted speed over its map's best intact gait."""
-    return lambda r: r["speed_m_per_s"] / best[r["map"]]
+    """A record's adapted speed over its map's best intact gait (None for a map whose best gait
+    does not walk)."""
+    return lambda r: r["speed_m_per_s"] / best[r["map"]] if best[r["map"]] > 0 else None
 
 
 def read_quality(exp):
@@ -254,7 +258,7 @@ def regime_table(exp, rows, presets, small, large):
         best = [best_speed(r) for r in rows if int(r["size"]) == size]
         below[size] = (sum(b < tripod for b in best) if tripod else None, len(best))
         shares = [e / b * 100 for e, b in zip(ends, budgets)]
-        out.append(f"| here, {len(best)} maps | {size:,} | {max(budgets):,} | "
+        out.append(f"| here, {len(best)} map{'' if len(best) == 1 else 's'} | {size:,} | {max(budgets):,} | "
                    f"{min(ends):,}-{max(ends):,} | {min(shares):.0f}-{max(shares):.0f} % | "
                    f"{mean(offspring):,.0f} | {min(best):.3f}-{max(best):.3f} |")
     if PAPER_LOGS.exists():
@@ -526,7 +530,7 @@ def adaptation_tables(records, stats, family, rows, small, large, preset):
     kept = kept_from_intact(best)
     paper_best = QUALITY["max speed (m/s)"][1]
     for sc in DAMAGED:
-        cells = [fmt(mean([kept(r) for r in by.get((size, sc), [])]), 2) for size in (small, large)]
+        cells = [fmt(mean([k for r in by.get((size, sc), []) if (k := kept(r)) is not None]), 2) for size in (small, large)]
         out.append(f"| {sc} | {cells[0]} | {cells[1]} | {family.cell((preset, 'kept', sc))} | "
                    f"{PAPER_SPEED['small'][sc] / paper_best[0]:.2f} | "
                    f"{PAPER_SPEED['large'][sc] / paper_best[1]:.2f} |")

@@ -1,27 +1,32 @@
 #!/usr/bin/env python3
-"""Part B of REPRODUCTION.md: the adaptation claims at a scale that decides them. Its maps take
-longer than a session, so every finished map and every adaptation record is committed as it
-comes, and any later session (or reader) rebuilds the experiment directory from them.
+"""Parts B and C of REPRODUCTION.md: maps of two sizes adapted under the 21 damage combinations,
+Part B at a scale that decides the adaptation claims, Part C in the paper's regime (its
+evaluations a niche). Their maps take longer than a session, so every finished map and every
+adaptation record is committed as it comes, and any later session (or reader) rebuilds the
+experiment directory from them.
 
-    python3 tools/reproduction/part_b.py collect EXP --commit C [--into DIR]
-    python3 tools/reproduction/part_b.py restore EXP [--from DIR] [--bin DIR]
-    python3 tools/reproduction/part_b.py report [EXP] [--from DIR] [--bin DIR] [--figures OUT]
-        [--into REPRODUCTION.md]
-    python3 tools/reproduction/part_b.py check REPRODUCTION.md [EXP] [--from DIR] [--bin DIR]
+    python3 tools/reproduction/adaptation_parts.py collect PART EXP --commit C [--into DIR]
+    python3 tools/reproduction/adaptation_parts.py restore PART EXP [--from DIR] [--bin DIR]
+    python3 tools/reproduction/adaptation_parts.py report PART [EXP] [--from DIR] [--bin DIR]
+        [--figures OUT] [--into REPRODUCTION.md]
+    python3 tools/reproduction/adaptation_parts.py check PART REPRODUCTION.md [EXP] [--from DIR]
+        [--bin DIR]
 
-`collect` copies from the experiment directory EXP (what `gaitmap-experiments maps` and
-`adapt` leave) every finished map (one with summary.json): config.toml, log.dat, summary.json,
-the final archive (gzipped), its progress.jsonl (what each generation cost) and map.json (the
-commit whose binaries built it); and the adaptation records of each M-BOA preset. Checkpoints and centroids are not copied: the config
-regenerates the centroids. `restore` writes that data back as an experiment directory (the
-archives unzipped, the centroids recomputed with `gaitmap-master cvt`), so `gaitmap-experiments
-adapt`, `stats` and `figures` and `report.py` run on it as on the original. Default DIR:
-reproduction-data/adaptation. `report` restores into EXP (default target/part-b; maps already
-there are kept), runs `gaitmap-experiments quality` and `stats` on it and prints Part B's
-tables (report.py's, with the cost from the committed sessions), and with --figures copies the
-PNGs of `gaitmap-experiments figures` to OUT, and with --into writes the tables into that file
-between its two marker lines instead of printing them; `check` fails unless the block between
-those markers in the given file is exactly that report. Standard library only.
+PART is B or C. `collect` copies from the experiment directory EXP (what `gaitmap-experiments
+maps` and `adapt` leave) every finished map (one with summary.json): config.toml, log.dat,
+summary.json, the final archive (gzipped), its progress.jsonl (what each generation cost) and
+map.json (the commit whose binaries built it); and the adaptation records of each M-BOA preset.
+Checkpoints and centroids are not copied: the config regenerates the centroids. `restore` writes
+that data back as an experiment directory (the archives unzipped, the centroids recomputed with
+`gaitmap-master cvt`), so `gaitmap-experiments adapt`, `stats` and `figures` and `report.py` run
+on it as on the original. Default DIR: the part's folder in reproduction-data/ (adaptation/ for
+Part B, part-c/ for Part C). `report` restores into EXP (default target/part-b or
+target/part-c; maps already there are kept), runs `gaitmap-experiments quality` and `stats` on
+it and prints the part's tables (report.py's, with the cost from the committed sessions), and
+with --figures copies the PNGs of `gaitmap-experiments figures` to OUT, and with --into writes
+the tables into that file between the part's two marker lines instead of printing them; `check`
+fails unless the block between those markers in the given file is exactly that report.
+Standard library only.
 """
 
 import argparse
@@ -33,13 +38,46 @@ import subprocess
 import sys
 from pathlib import Path
 
+import paper_maps
 import progress
 import report as tables
 from markers import check_between, write_between
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-DATA = os.path.join(ROOT, "reproduction-data", "adaptation")
+
+
+class Part:
+    """Where a part's data, experiment directory and tables live, what its cost table says of
+    the builds it prices, and the command that builds more of its maps on a cluster."""
+
+    def __init__(self, name, data, exp, cost_note, cluster, in_progress=False):
+        self.name = name
+        # Whether its unfinished maps are carried in reproduction-data/in-progress/.
+        self.in_progress = in_progress
+        self.data = os.path.join(ROOT, "reproduction-data", data)
+        self.exp = os.path.join(ROOT, "target", exp)
+        self.cost_note = cost_note
+        # A format string of sizes, maps and budget (None: the part's own text says it).
+        self.cluster = cluster
+        command = f"python3 tools/reproduction/adaptation_parts.py report {name} --into REPRODUCTION.md"
+        self.begin = f"<!-- Part {name}'s tables: {command} -->"
+        self.end = f"<!-- end of Part {name}'s tables -->"
+
+
+TODAY = ("what a map costs with today's build, the paper's 40 among them, is "
+         "[the cost table](docs/performance.md#what-a-map-costs).")
+PARTS = {
+    "B": Part("B", "adaptation", "part-b",
+              "These are the wall times of builds before the same-bits rapier patch, on cores "
+              f"shared with other work; {TODAY}", None),
+    "C": Part("C", "part-c", "part-c",
+              f"These are the wall times of the builds named, on cores shared with other work; {TODAY}",
+              "gaitmap-experiments maps runs/part-c --sizes {sizes} --repeats {maps} --launcher slurm "
+              "--job-flag=--ntasks=N -- --budget {budget} --batch-size 12 --scheduling pipelined "
+              "--dump-period 20000 --no-http", in_progress=True),
+}
+IN_PROGRESS = os.path.join(ROOT, "reproduction-data", "in-progress")
 MAP_FILES = ["config.toml", "log.dat", "summary.json"]
 PROGRESS = "progress.jsonl"
 RECORDS = ["adaptation/records.jsonl", "adaptation-cully2015/records.jsonl"]
@@ -160,7 +198,7 @@ def map_cost(directory):
     return meta["commit"], len(meta["sessions"]), timed, seconds, seconds * meta["cores"]
 
 
-def cost_table(source):
+def cost_table(part, source):
     """Per map: the commit that built it, its sessions, and the core-seconds per evaluation
     they cost; then where today's price is."""
     out = ["| map | built by | sessions | evaluations timed | seconds | core-s per evaluation |",
@@ -177,15 +215,13 @@ def cost_table(source):
                    f"{seconds:,.0f} | {cpu / timed:.3f} |")
     per = core_seconds / evaluations
     out.append(f"| all | | | {evaluations:,.0f} | | {per:.3f} |")
-    out += ["", "These are the wall times of builds before the same-bits rapier patch, on cores "
-            "shared with other work; what a map costs with today's build, the paper's 40 among "
-            "them, is [the cost table](docs/performance.md#what-a-map-costs).", ""]
+    out += ["", part.cost_note, ""]
     return out
 
 
-def deciding_cost(source, most):
+def deciding_cost(part, source, most):
     """What building maps up to `most` a size would cost at today's offspring price (the cost
-    table's)."""
+    table's), and the cluster command that builds them where the part has one."""
     from map_cost import offspring_price
     per = offspring_price()
     maps = os.path.join(source, "maps")
@@ -197,20 +233,48 @@ def deciding_cost(source, most):
     sizes = {n.split("-")[0] for n in names}
     more = most * len(sizes) - len(names)
     hours = more * budget * per / 3600
-    return [f"Finding the paper's difference in every measure above needs {most} maps a size: "
-            f"{more} more maps of {budget:,} evaluations, {hours:,.0f} core-hours at "
-            f"{per:.3f} core-seconds per evaluation, the cost table's offspring price "
-            f"({hours / 2 / 24:.1f} days on 2 cores).", ""]
+    out = [f"Finding the paper's difference in every measure above needs {most} maps a size: "
+           f"{more} more maps of {budget:,} evaluations, {hours:,.0f} core-hours at "
+           f"{per:.3f} core-seconds per evaluation, the cost table's offspring price "
+           f"({hours / 2 / 24:.1f} days on 2 cores).", ""]
+    if part.cluster:
+        command = part.cluster.format(sizes=",".join(sorted(sizes, key=int)), maps=most,
+                                      budget=budget)
+        out += ["On a cluster (the maps seeded 1 to that count; finished ones are kept):", "",
+                "```sh", command, "```", ""]
+    return out
 
 
-# The lines between which `report --into` writes the tables.
-BEGIN = "<!-- Part B's tables: python3 tools/reproduction/part_b.py report --into REPRODUCTION.md -->"
-END = "<!-- end of Part B's tables -->"
+def in_progress_lines(store, finished):
+    """Where each map carried in `store` (reproduction-data/in-progress/) stands, unless it is
+    among the `finished` ones: its evaluations of its budget, its filled niches and its best
+    gait, from its saved log.dat."""
+    names = sorted(os.listdir(store)) if os.path.isdir(store) else []
+    out = []
+    for name in names:
+        if name in finished:
+            continue
+        saved = os.path.join(store, name)
+        config = config_values(os.path.join(saved, "config.toml"))
+        last = paper_maps.read_log(os.path.join(saved, "log.dat.gz"))[-1]
+        evaluations, filled, best = last[0], last[1], last[2]
+        out.append(f"| {name} | {evaluations:,} of {int(config['budget']):,} | "
+                   f"{filled} of {int(config['niches']):,} | {best:.3f} |")
+    if not out:
+        return []
+    return ["Maps still building (carried in `reproduction-data/in-progress/`):", "",
+            "| map | evaluations | niches filled | best gait (m/s) |", "|---|---|---|---|",
+            *out, ""]
 
 
 def report_text(args):
-    """Part B's tables as the committed data regenerates them (restored into args.exp, with
+    """A part's tables as the committed data regenerates them (restored into args.exp, with
     quality and statistics recomputed by the binaries in args.bin)."""
+    collected = os.path.join(args.source, "maps")
+    finished = set(os.listdir(collected)) if os.path.isdir(collected) else set()
+    building = in_progress_lines(IN_PROGRESS, finished) if args.part.in_progress else []
+    if not finished:
+        return "\n".join([f"No map of Part {args.part.name} is finished yet.", ""] + building)
     restore(args)
     experiments = os.path.join(args.bin, "gaitmap-experiments")
     for step in ("quality", "stats"):
@@ -229,57 +293,75 @@ def report_text(args):
     lines.append("### The maps over their budget\n")
     lines += tables.progress_table(exp, small, large)
     lines.append("### Cost\n")
-    lines += cost_table(args.source)
+    lines += cost_table(args.part, args.source)
     lines.append("### The scale that would decide the comparisons between sizes\n")
     deciding, most = tables.deciding_table(exp, presets, small, large)
     lines += deciding
     if most:
-        lines += deciding_cost(args.source, most)
+        lines += deciding_cost(args.part, args.source, most)
+    else:
+        lines += ["No spread between maps is known yet (a size with one map has none), so the "
+                  "maps that would decide are not estimated.", ""]
+    lines += building
     return "\n".join(lines)
 
 
 def report(args):
     text = report_text(args)
     if getattr(args, "into", None):
-        write_between(args.into, BEGIN, END, text)
-        print(f"{args.into}: Part B's tables rewritten", file=sys.stderr)
+        write_between(args.into, args.part.begin, args.part.end, text)
+        print(f"{args.into}: Part {args.part.name}'s tables rewritten", file=sys.stderr)
     else:
         print(text)
 
 
 def check(args):
-    """Exits 1 unless the block between Part B's markers in `args.file` is exactly what the
+    """Exits 1 unless the block between the part's markers in `args.file` is exactly what the
     committed data regenerates (a stale, reordered or missing line fails CI)."""
     args.figures = None
-    if not check_between(args.file, BEGIN, END, report_text(args)):
-        sys.exit(f"{args.file}: Part B's tables are not what the committed data regenerates; "
-                 "run tools/reproduction/regenerate.sh")
+    if not check_between(args.file, args.part.begin, args.part.end, report_text(args)):
+        sys.exit(f"{args.file}: Part {args.part.name}'s tables are not what the committed data "
+                 "regenerates; run tools/reproduction/regenerate.sh")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
-    c = sub.add_parser("collect", help="copy finished maps and adaptation records into the data folder")
+    release = os.path.join(ROOT, "target", "release")
+
+    def part_parser(name, help):
+        p = sub.add_parser(name, help=help)
+        p.add_argument("part", choices=sorted(PARTS), type=str.upper, help="B or C")
+        return p
+
+    c = part_parser("collect", "copy finished maps and adaptation records into the data folder")
     c.add_argument("exp")
     c.add_argument("--commit", required=True, help="the commit whose binaries built the new maps")
     c.add_argument("--cores", type=int, default=os.cpu_count())
-    c.add_argument("--into", default=DATA)
-    r = sub.add_parser("restore", help="rebuild an experiment directory from the data folder")
+    c.add_argument("--into", help="the data folder (default: the part's)")
+    r = part_parser("restore", "rebuild an experiment directory from the data folder")
     r.add_argument("exp")
-    r.add_argument("--from", dest="source", default=DATA)
-    r.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
-    t = sub.add_parser("report", help="Part B's tables from the data folder")
-    t.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
-    t.add_argument("--from", dest="source", default=DATA)
-    t.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
+    r.add_argument("--from", dest="source", help="the data folder (default: the part's)")
+    r.add_argument("--bin", default=release)
+    t = part_parser("report", "the part's tables from the data folder")
+    t.add_argument("exp", nargs="?", help="the experiment directory (default: target/part-b or -c)")
+    t.add_argument("--from", dest="source", help="the data folder (default: the part's)")
+    t.add_argument("--bin", default=release)
     t.add_argument("--figures", help="copy the experiment's PNG figures here")
     t.add_argument("--into", help="write the tables into this file between its marker lines")
-    k = sub.add_parser("check", help="fail unless FILE holds Part B's report as the data regenerates it")
+    k = part_parser("check", "fail unless FILE holds the part's report as the data regenerates it")
     k.add_argument("file")
-    k.add_argument("exp", nargs="?", default=os.path.join(ROOT, "target", "part-b"))
-    k.add_argument("--from", dest="source", default=DATA)
-    k.add_argument("--bin", default=os.path.join(ROOT, "target", "release"))
+    k.add_argument("exp", nargs="?", help="the experiment directory (default: target/part-b or -c)")
+    k.add_argument("--from", dest="source", help="the data folder (default: the part's)")
+    k.add_argument("--bin", default=release)
     args = ap.parse_args()
+    args.part = PARTS[args.part]
+    if args.command == "collect":
+        args.into = args.into or args.part.data
+    else:
+        args.source = args.source or args.part.data
+    if args.exp is None:
+        args.exp = args.part.exp
     {"collect": collect, "restore": restore, "report": report, "check": check}[args.command](args)
 
 

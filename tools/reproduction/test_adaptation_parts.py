@@ -1,0 +1,68 @@
+"""Checks of adaptation_parts.py's own pieces (CI runs them with `python3 -m unittest discover -s
+tools/reproduction`): Part C's maps still building, and its cluster command."""
+
+import gzip
+import os
+import tempfile
+import unittest
+
+import adaptation_parts
+import report
+
+
+def write_map(folder, name, niches, budget, log_lines):
+    """A saved or collected map: its config.toml and log.dat.gz."""
+    d = os.path.join(folder, name)
+    os.makedirs(d)
+    with open(os.path.join(d, "config.toml"), "w") as f:
+        f.write(f'task = "hexapod"\nniches = {niches}\n\n[engine]\nbudget = {budget}\n')
+    with gzip.open(os.path.join(d, "log.dat.gz"), "wt") as f:
+        f.write("".join(line + "\n" for line in log_lines))
+
+
+class MapsStillBuilding(unittest.TestCase):
+    def test_each_unfinished_map_says_its_evaluations_niches_and_best_gait(self):
+        with tempfile.TemporaryDirectory() as store:
+            write_map(store, "100-seed1", 100, 200000,
+                      ["12 1 0.1 0.1 0.1 0.1 0.1", "52500 45 0.4678 0.41 0.44 0.24 0.46"])
+            write_map(store, "200-seed1", 200, 200000, ["24 2 0.2 0.1 0.1 0.1 0.2"])
+            lines = adaptation_parts.in_progress_lines(store, finished={"200-seed1"})
+        rows = [line for line in lines if line.startswith("| 100") or line.startswith("| 200")]
+        # 0.4678 m in 5 s is 0.094 m/s; the finished map is not listed as building.
+        self.assertEqual(rows, ["| 100-seed1 | 52,500 of 200,000 | 45 of 100 | 0.094 |"])
+
+    def test_no_map_building_is_no_table(self):
+        with tempfile.TemporaryDirectory() as store:
+            self.assertEqual(adaptation_parts.in_progress_lines(store, finished=set()), [])
+
+
+class ClusterCommand(unittest.TestCase):
+    def test_part_c_names_the_maps_a_size_that_would_decide_with_its_own_budget(self):
+        with tempfile.TemporaryDirectory() as source:
+            maps = os.path.join(source, "maps")
+            for name, niches in (("100-seed1", 100), ("200-seed1", 200)):
+                write_map(maps, name, niches, 200000, ["1 1 0 0 0 0 0"])
+            lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["C"], source, 7)
+        text = "\n".join(lines)
+        self.assertIn("12 more maps of 200,000 evaluations", text)
+        self.assertIn("--sizes 100,200 --repeats 7 --launcher slurm", text)
+        self.assertIn("-- --budget 200000 --batch-size 12", text)
+        # Part B's maps were built by run.sh, which its own text gives.
+        with tempfile.TemporaryDirectory() as source:
+            write_map(os.path.join(source, "maps"), "500-seed1", 500, 60000, ["1 1 0 0 0 0 0"])
+            lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["B"], source, 3)
+        self.assertNotIn("--launcher slurm", "\n".join(lines))
+
+
+class MapWithoutAWalkingGait(unittest.TestCase):
+    def test_its_kept_speed_is_none_rather_than_a_division_by_zero(self):
+        kept = report.kept_from_intact({"a": 0.0, "b": 0.2})
+        self.assertIsNone(kept({"map": "a", "speed_m_per_s": 0.0}))
+        self.assertAlmostEqual(kept({"map": "b", "speed_m_per_s": 0.1}), 0.5)
+        records = [{"kind": "adapted", "scenario": "S1", "map": m, "speed_m_per_s": 0.1}
+                   for m in ("a", "b")]
+        self.assertEqual(report.per_map(records, ["S1"], kept), {"b": 0.5})
+
+
+if __name__ == "__main__":
+    unittest.main()
