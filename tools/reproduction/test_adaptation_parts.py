@@ -7,6 +7,7 @@ import tempfile
 import unittest
 
 import adaptation_parts
+import niches_reached
 import report
 
 
@@ -62,6 +63,16 @@ class MapWithoutAWalkingGait(unittest.TestCase):
         records = [{"kind": "adapted", "scenario": "S1", "map": m, "speed_m_per_s": 0.1}
                    for m in ("a", "b")]
         self.assertEqual(report.per_map(records, ["S1"], kept), {"b": 0.5})
+
+
+class NichesReached(unittest.TestCase):
+    def test_elites_are_placed_by_their_descriptor_not_their_centroid_columns(self):
+        # Two niches on a line; rows of performance, centroid (1) and descriptor (1). The second
+        # row's centroid column says 0.0, its descriptor puts it in the niche at 0.9.
+        centroids = [[0.1], [0.9]]
+        rows = [[1.0, 0.1, 0.2], [2.5, 0.0, 0.8], [0.5, 0.1, 0.05]]
+        elites, niches, best = niches_reached.niches_reached(centroids, rows)
+        self.assertEqual((elites, niches, best), (3, {0, 1}, 2.5))
 
 
 if __name__ == "__main__":
