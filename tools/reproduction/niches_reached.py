@@ -13,14 +13,14 @@ Standard library only.
 """
 
 import argparse
-import gzip
 import sys
+
+import paper_maps
 
 
 def read_rows(path):
     """The rows of numbers of a whitespace-separated text file (gzipped if it ends in .gz)."""
-    opener = gzip.open if path.endswith(".gz") else open
-    with opener(path, "rt") as f:
+    with paper_maps.open_text(path) as f:
         return [[float(v) for v in line.split()] for line in f if line.strip()]
 
 

@@ -51,12 +51,16 @@ SECONDS_PER_5S = 5.0
 FAILURE_FITNESS = {20000: -1.0, 40000: 0.0}
 
 
+def open_text(path):
+    """A text file for reading, gunzipped on the fly when its name ends in .gz."""
+    return (gzip.open if str(path).endswith(".gz") else open)(path, "rt")
+
+
 def read_log(path):
     """(evaluations, filled niches, max m/s, mean m/s, filled niches as the run counted them for
     its switch to offspring) per batch of a gaitmap log.dat (or log.dat.gz)."""
     rows = []
-    opener = gzip.open if str(path).endswith(".gz") else open
-    with opener(path, "rt") as f:
+    with open_text(path) as f:
         for line in f:
             fields = line.split()
             if fields:
