@@ -51,8 +51,10 @@ class Part:
     """Where a part's data, experiment directory and tables live, what its cost table says of
     the builds it prices, and the command that builds more of its maps on a cluster."""
 
-    def __init__(self, name, data, exp, cost_note, cluster, in_progress=False):
+    def __init__(self, name, data, exp, sizes, cost_note, cluster, in_progress=False):
         self.name = name
+        # Its two map sizes, smaller first (a size may have no finished map yet).
+        self.sizes = sizes
         # Whether its unfinished maps are carried in reproduction-data/in-progress/.
         self.in_progress = in_progress
         self.data = os.path.join(ROOT, "reproduction-data", data)
@@ -68,10 +70,10 @@ class Part:
 TODAY = ("what a map costs with today's build, the paper's 40 among them, is "
          "[the cost table](docs/performance.md#what-a-map-costs).")
 PARTS = {
-    "B": Part("B", "adaptation", "part-b",
+    "B": Part("B", "adaptation", "part-b", (500, 1000),
               "These are the wall times of builds before the same-bits rapier patch, on cores "
               f"shared with other work; {TODAY}", None),
-    "C": Part("C", "part-c", "part-c",
+    "C": Part("C", "part-c", "part-c", (100, 200),
               f"These are the wall times of the builds named, on cores shared with other work; {TODAY}",
               "gaitmap-experiments maps runs/part-c --sizes {sizes} --repeats {maps} --launcher slurm "
               "--job-flag=--ntasks=N -- --budget {budget} --batch-size 12 --scheduling pipelined "
@@ -230,15 +232,14 @@ def deciding_cost(part, source, most):
     if len(budgets) != 1:
         sys.exit(f"error: the maps in {maps} have budgets {sorted(budgets)}: one was expected")
     budget = int(budgets.pop())
-    sizes = {n.split("-")[0] for n in names}
-    more = most * len(sizes) - len(names)
+    more = most * len(part.sizes) - len(names)
     hours = more * budget * per / 3600
     out = [f"Finding the paper's difference in every measure above needs {most} maps a size: "
            f"{more} more maps of {budget:,} evaluations, {hours:,.0f} core-hours at "
            f"{per:.3f} core-seconds per evaluation, the cost table's offspring price "
            f"({hours / 2 / 24:.1f} days on 2 cores).", ""]
     if part.cluster:
-        command = part.cluster.format(sizes=",".join(sorted(sizes, key=int)), maps=most,
+        command = part.cluster.format(sizes=",".join(map(str, part.sizes)), maps=most,
                                       budget=budget)
         out += ["On a cluster (the maps seeded 1 to that count; finished ones are kept):", "",
                 "```sh", command, "```", ""]
@@ -288,7 +289,7 @@ def report_text(args):
                 shutil.copyfile(os.path.join(made, name), os.path.join(args.figures, name))
                 print(f"{args.figures}/{name}", file=sys.stderr)
     exp = Path(args.exp)
-    small, large = tables.two_sizes(exp)
+    small, large = tables.two_sizes(exp, args.part.sizes)
     lines, presets = tables.claim_tables(exp, small, large)
     lines.append("### The maps over their budget\n")
     lines += tables.progress_table(exp, small, large)

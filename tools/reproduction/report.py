@@ -66,8 +66,16 @@ def sd(values):
     return math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1))
 
 
-def fmt(value, digits=3):
-    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+def fmt(value, digits=3, sign=""):
+    """A number with `digits` decimals (`sign` "+" to show it always), "-" for none or NaN."""
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:{sign}.{digits}f}"
+
+
+def spread_cell(values, digits=3):
+    """"mean (min-max)" of some values, "-" for none (a size with no finished map yet)."""
+    if not values:
+        return "-"
+    return f"{fmt(mean(values), digits)} ({fmt(min(values), digits)}-{fmt(max(values), digits)})"
 
 
 fmt_p = paper_maps.fmt_p
@@ -145,9 +153,14 @@ def best_speed(row):
     return float(row["global_performance"]) * 0.5
 
 
-def two_sizes(exp):
-    """The two map sizes the report compares, smaller first."""
+def two_sizes(exp, design=None):
+    """The two map sizes the report compares, smaller first: those of the quality table, or
+    the experiment's `design` (a pair), of which a size may have no finished map yet."""
     sizes = sorted({int(r["size"]) for r in read_quality(exp)})
+    if design is not None:
+        if not set(sizes) <= set(design):
+            sys.exit(f"error: {exp}/quality.csv has sizes {sizes}: the experiment has {list(design)}")
+        return sorted(design)
     if len(sizes) != 2:
         sys.exit(f"error: {exp}/quality.csv has sizes {sizes}: the report compares exactly two")
     return sizes
@@ -191,7 +204,8 @@ class Family:
         return f"{fmt_p(self.p(key))} ({fmt_p(self.holm(key))})"
 
     def __len__(self):
-        return len(self.raw)
+        """The tests that could be run (a size with fewer than two maps has no spread to test)."""
+        return sum(p is not None for p in self.raw)
 
 
 def paired_by_case(records, size):
@@ -256,6 +270,9 @@ def regime_table(exp, rows, presets, small, large):
             budgets.append(budget)
             offspring.append((budget - ends[-1]) / size)
         best = [best_speed(r) for r in rows if int(r["size"]) == size]
+        if not best:
+            out.append(f"| here, no map finished yet | {size:,} | - | - | - | - | - |")
+            continue
         below[size] = (sum(b < tripod for b in best) if tripod else None, len(best))
         shares = [e / b * 100 for e, b in zip(ends, budgets)]
         out.append(f"| here, {len(best)} map{'' if len(best) == 1 else 's'} | {size:,} | {max(budgets):,} | "
@@ -397,8 +414,8 @@ def deciding_table(exp, presets, small, large):
         known = math.isfinite(spread) and spread > 0
         needed = maps_needed(spread, paper_here) if known else None
         most = max(most, needed or 0)
-        out.append(f"| {label} | {min(len(v) for v in of)} | {fmt(spread)} | {seen:+.3f} m/s | "
-                   f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {paper_here:+.3f} m/s | "
+        out.append(f"| {label} | {min(len(v) for v in of)} | {fmt(spread)} | {fmt(seen, sign='+')} m/s | "
+                   f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {fmt(paper_here, sign='+')} m/s | "
                    f"{needed or '-'} | {beyond(maps_needed(spread, seen)) if known and seen else '-'} |")
     out.append("")
     out.append("(An 80 %-power estimate: the maps a size that a two-sided t-test between the "
@@ -429,7 +446,7 @@ def adaptation_tables(records, stats, family, rows, small, large, preset):
         cells = []
         for size in (small, large):
             v = [r["speed_m_per_s"] for r in by.get((size, sc), [])]
-            cells.append(f"{fmt(mean(v))} ({fmt(min(v)) if v else '-'}-{fmt(max(v)) if v else '-'})")
+            cells.append(spread_cell(v))
         t = trip_by.get(sc, [])
         paper = [PAPER_SPEED[k].get(sc) for k in ("small", "large", "tripod")]
         out.append(f"| {sc} | {cells[0]} | {cells[1]} | {fmt(mean(t))} | "
@@ -443,9 +460,9 @@ def adaptation_tables(records, stats, family, rows, small, large, preset):
                 better += r["speed_m_per_s"] > tripod_speed(tripod[r["failed_legs"]])
         wins[size] = (better, n)
     out.append("")
+    counts = ", ".join(f"{size} niches {better} of {n}" for size, (better, n) in wins.items() if n)
     out.append(f"Cases where the adapted gait is faster than the tripod under the same damage: "
-               f"{small} niches {wins[small][0]} of {wins[small][1]}, "
-               f"{large} niches {wins[large][0]} of {wins[large][1]}.")
+               f"{counts}.")
     losses = [f"{r['map']} with {legs_named(r['failed_legs'])} failed ({fmt(r['speed_m_per_s'])} "
               f"against {fmt(tripod_speed(tripod[r['failed_legs']]))} m/s)"
               for r in adapted if r["scenario"] in DAMAGED
@@ -460,9 +477,9 @@ def adaptation_tables(records, stats, family, rows, small, large, preset):
         d = paired_by_case(records, size)
         faster = sum(x > 0 for x in d)
         pooled = find_stat(stats, "speed (m/s)", "S1-S4", f"adapted {size}", "tripod")
-        out.append(f"| {size} niches | {mean(d):+.3f} | {faster} of {len(d)} | "
-                   f"{family.cell((preset, 'tripod', size))} | "
-                   f"{fmt_p(tests.binomial_two_sided(faster, len(d)))} | {fmt_p(pooled)} |")
+        sign_p = tests.binomial_two_sided(faster, len(d)) if d else None
+        out.append(f"| {size} niches | {fmt(mean(d), sign='+')} | {faster} of {len(d)} | "
+                   f"{family.cell((preset, 'tripod', size))} | {fmt_p(sign_p)} | {fmt_p(pooled)} |")
     out.append("")
     out.append(f"(Paired by damage combination: each case's adapted speed is the mean over the "
                f"size's maps, against the one tripod walk under that damage. The paper's "
@@ -548,7 +565,7 @@ def quality_table(exp, rows, family, small, large):
         cells = []
         for size in (small, large):
             v = [get(r) for r in rows if int(r["size"]) == size]
-            cells.append(f"{fmt(mean(v), digits)} ({fmt(min(v), digits)}-{fmt(max(v), digits)})")
+            cells.append(spread_cell(v, digits))
         out.append(f"| {name} | {cells[0]} | {cells[1]} | {family.cell(('quality', name))} | "
                    + " | ".join(f"{p:g}" if p is not None else "-" for p in paper) + " |")
     out.append("")

@@ -2,6 +2,7 @@
 them with `python3 -m unittest discover -s tools/reproduction`)."""
 
 import csv
+import json
 import math
 import tempfile
 import unittest
@@ -183,6 +184,41 @@ class Tables(unittest.TestCase):
         self.assertEqual(cells[5], "80")
         # Best intact gaits 0.18, 0.21, 0.21 at 200 niches: one below the tripod's 0.21.
         self.assertIn("200 niches 1 of 3", lines[-2])
+
+    def test_a_size_with_no_finished_map_yet_is_shown_as_such_and_tested_by_nothing(self):
+        rows = [r for r in report.read_quality(self.exp) if r["size"] == "100"]
+        with (self.exp / "quality.csv").open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        for r in rows:
+            (self.exp / "maps" / r["map"]).mkdir(parents=True)
+            (self.exp / "maps" / r["map"] / "log.dat").write_text("1000 2 0.1 0.1\n10000 50 0.2 0.1\n")
+        # Two damage cases, each with its tripod walk: the 100-niche maps are faster in both.
+        records = [{"kind": "tripod", "map": "", "niches": 0, "scenario": "S1",
+                    "failed_legs": legs, "speed_m_per_s": speed, "trials": 0, "stop": ""}
+                   for legs, speed in (("1", 0.10), ("2", 0.05))]
+        records += [{"kind": "adapted", "map": r["map"], "niches": 100, "scenario": "S1",
+                     "failed_legs": legs, "speed_m_per_s": speed + 0.01 * int(r["seed"]),
+                     "trials": 2, "stop": "found"}
+                    for r in rows for legs, speed in (("1", 0.15), ("2", 0.12))]
+        (self.exp / "adaptation").mkdir()
+        with (self.exp / "adaptation" / "records.jsonl").open("w") as f:
+            f.writelines(json.dumps(r) + "\n" for r in records)
+        self.assertEqual(report.two_sizes(self.exp, (100, 200)), [100, 200])
+        lines, _ = report.claim_tables(self.exp, 100, 200)
+        text = "\n".join(lines)
+        self.assertIn("| here, no map finished yet | 200 | - | - | - | - | - |", text)
+        self.assertIn("| 200 niches | - | 0 of 0 | - (-) | - | - |", text)
+        self.assertIn("the adapted gait is faster than the tripod under the same damage: "
+                      "100 niches 6 of 6.", text)
+        # Only the paired test of the 100-niche maps against the tripod can be run: a size
+        # comparison needs maps of both sizes.
+        self.assertIn("Holm's correction over the 1 tests", text)
+        self.assertIn("| coverage | 0.800 (0.800-0.800) | - | - (-) |", text)
+        # A size the experiment does not have is an error, not a silent third column.
+        with self.assertRaises(SystemExit):
+            report.two_sizes(self.exp, (200, 500))
 
     def test_failed_legs_are_named(self):
         self.assertEqual(report.legs_named("1"), "leg 1")
