@@ -31,7 +31,7 @@ pub struct Summary {
     pub qd_score: f64,
     /// Wall time of the session that finished the run (a resumed run counts only its last).
     pub wall_seconds_this_session: f64,
-    /// Evaluations per second over that session.
+    /// That session's evaluations over its wall time (a resumed run's earlier ones left out).
     pub evaluations_per_second: f64,
     /// In-process evaluation threads.
     pub local_workers: usize,

@@ -365,6 +365,17 @@ fn extend_then_compare(scheduling: &str) {
     // It continued from a checkpoint at or just before the end of the first budget.
     let at: u64 = fields[4].parse().unwrap();
     assert!((2_900..=3_000).contains(&at), "{changes}");
+    // The summary's rate is this session's: the evaluations since that checkpoint over its
+    // wall time, not the whole map's.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rate = summary["evaluations_per_second"].as_f64().unwrap();
+    let wall = summary["wall_seconds_this_session"].as_f64().unwrap();
+    let this_session = (100_000 - at) as f64;
+    assert!(
+        (rate * wall - this_session).abs() < 1e-6 * this_session,
+        "{rate} evaluations/s over {wall} s is not the {this_session} evaluated in the session"
+    );
 }
 
 #[test]

@@ -188,7 +188,8 @@ impl Prepared {
             mean_performance: s.mean,
             qd_score: s.qd_score,
             wall_seconds_this_session: wall,
-            evaluations_per_second: engine.evaluations() as f64 / wall,
+            evaluations_per_second: (engine.evaluations() - self.evaluations_at_start) as f64
+                / wall,
             local_workers: settings.local,
             scheduling: config.scheduling,
             rejected_results: coordinator.rejected(),
