@@ -22,6 +22,18 @@ pub struct ProgressFigure {
     pub sizes: Vec<SizeSeries>,
 }
 
+/// An evaluation count on an axis that runs to `x_max`, short enough that a dozen fit under a
+/// panel: "1.5M" past a million, "120k" past ten thousand, digits below.
+fn evaluations_label(x: f64, x_max: f64) -> String {
+    if x_max >= 1e6 {
+        format!("{:.1}M", x / 1e6)
+    } else if x_max >= 1e4 {
+        format!("{:.0}k", x / 1e3)
+    } else {
+        format!("{x:.0}")
+    }
+}
+
 /// Per log line: (evaluations, mean, min, max) of `value` over the maps.
 fn band(series: &SizeSeries, value: &dyn Fn(&LogEntry) -> f64) -> Vec<(f64, f64, f64, f64)> {
     let lines = series.logs.iter().map(Vec::len).min().unwrap_or(0);
@@ -98,13 +110,7 @@ impl Figure for ProgressFigure {
                 .configure_mesh()
                 .x_desc("evaluations")
                 .y_desc(*y_label)
-                .x_label_formatter(&|x| {
-                    if x_max >= 1e6 {
-                        format!("{:.1}M", x / 1e6)
-                    } else {
-                        format!("{x:.0}")
-                    }
-                })
+                .x_label_formatter(&|x| evaluations_label(*x, x_max))
                 .label_style((FONT, 13))
                 .axis_desc_style((FONT, 14))
                 .draw()
@@ -136,5 +142,18 @@ impl Figure for ProgressFigure {
             super::canvas::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::evaluations_label;
+
+    #[test]
+    fn axis_labels_stay_short_at_every_budget() {
+        assert_eq!(evaluations_label(120_000.0, 200_000.0), "120k");
+        assert_eq!(evaluations_label(10_000.0, 60_000.0), "10k");
+        assert_eq!(evaluations_label(1_500_000.0, 40_000_000.0), "1.5M");
+        assert_eq!(evaluations_label(500.0, 4_980.0), "500");
     }
 }
