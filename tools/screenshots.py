@@ -57,14 +57,14 @@ def run_directory(name, bin, tmp):
         sys.exit(f"no committed map {name} in {MAPS}")
     run = os.path.join(tmp, name)
     os.makedirs(run)
-    for f in ("config.toml", "log.dat"):
-        shutil.copy(os.path.join(source, f), run)
+    shutil.copy(os.path.join(source, "config.toml"), run)
     packed = [f for f in os.listdir(source) if f.startswith("archive_") and f.endswith(".dat.gz")]
     if len(packed) != 1:
         sys.exit(f"{source} holds {len(packed)} gzipped archives; expected one")
     archive = os.path.join(run, packed[0][:-3])
-    with gzip.open(os.path.join(source, packed[0])) as src, open(archive, "wb") as dst:
-        shutil.copyfileobj(src, dst)
+    for name, out in ((packed[0], archive), ("log.dat.gz", os.path.join(run, "log.dat"))):
+        with gzip.open(os.path.join(source, name)) as src, open(out, "wb") as dst:
+            shutil.copyfileobj(src, dst)
     with open(os.path.join(run, "config.toml"), "rb") as f:
         config = tomllib.load(f)
     centroids = os.path.join(run, f"centroids_{config['niches']}_6.dat")

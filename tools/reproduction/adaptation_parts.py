@@ -13,9 +13,10 @@ experiment directory from them.
         [--bin DIR]
 
 PART is B or C. `collect` copies from the experiment directory EXP (what `gaitmap-experiments
-maps` and `adapt` leave) every finished map (one with summary.json): config.toml, log.dat,
-summary.json, the final archive (gzipped), its progress.jsonl (what each generation cost) and
-map.json (the commit whose binaries built it); and the adaptation records of each M-BOA preset.
+maps` and `adapt` leave) every finished map (one with summary.json): config.toml, summary.json,
+and gzipped its log.dat, its final archive and its progress.jsonl (what each generation cost),
+with map.json (the commit whose binaries built it); and the adaptation records of each M-BOA
+preset.
 Checkpoints and centroids are not copied: the config regenerates the centroids. `restore` writes
 that data back as an experiment directory (the archives unzipped, the centroids recomputed with
 `gaitmap-master cvt`), so `gaitmap-experiments adapt`, `stats` and `figures` and `report.py` run
@@ -80,8 +81,10 @@ PARTS = {
               "--dump-period 20000 --no-http", in_progress=True),
 }
 IN_PROGRESS = os.path.join(ROOT, "reproduction-data", "in-progress")
-MAP_FILES = ["config.toml", "log.dat", "summary.json"]
-PROGRESS = "progress.jsonl"
+MAP_FILES = ["config.toml", "summary.json"]
+# Kept gzipped (NAME.gz) in the part's folder; progress.jsonl only for maps built since it
+# existed.
+LOG, PROGRESS = "log.dat", "progress.jsonl"
 RECORDS = ["adaptation/records.jsonl", "adaptation-cully2015/records.jsonl"]
 
 
@@ -128,6 +131,7 @@ def collect(args):
         os.makedirs(out, exist_ok=True)
         for file in MAP_FILES:
             shutil.copyfile(os.path.join(run, file), os.path.join(out, file))
+        gzip_file(os.path.join(run, LOG), os.path.join(out, LOG + ".gz"))
         with open(summary_path) as f:
             summary = json.load(f)
         archive = summary["final_archive"]
@@ -143,7 +147,7 @@ def collect(args):
                 commit = json.load(f)["commit"]
         meta = {"commit": commit, "archive": archive + ".gz", "cores": args.cores}
         if os.path.exists(os.path.join(run, PROGRESS)):
-            shutil.copyfile(os.path.join(run, PROGRESS), os.path.join(out, PROGRESS))
+            gzip_file(os.path.join(run, PROGRESS), os.path.join(out, PROGRESS + ".gz"))
         elif os.path.exists(meta_path):
             # A map built before progress.jsonl existed keeps the sessions an earlier collect
             # recorded for it.
@@ -170,6 +174,9 @@ def restore(args):
         os.makedirs(dst, exist_ok=True)
         for file in MAP_FILES:
             shutil.copyfile(os.path.join(src, file), os.path.join(dst, file))
+        for file in (LOG, PROGRESS):
+            if os.path.exists(os.path.join(src, file + ".gz")):
+                gunzip_file(os.path.join(src, file + ".gz"), os.path.join(dst, file))
         with open(os.path.join(src, "map.json")) as f:
             archive = json.load(f)["archive"]
         gunzip_file(os.path.join(src, archive), os.path.join(dst, archive[:-len(".gz")]))
@@ -189,7 +196,7 @@ def map_cost(directory):
     that file existed, from the sessions its map.json records."""
     with open(os.path.join(directory, "map.json")) as f:
         meta = json.load(f)
-    path = os.path.join(directory, PROGRESS)
+    path = os.path.join(directory, PROGRESS + ".gz")
     if os.path.exists(path):
         records = progress.read_jsonl(path)
         cpu, timed = progress.core_seconds(records, offspring=True)

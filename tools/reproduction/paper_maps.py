@@ -53,7 +53,7 @@ FAILURE_FITNESS = {20000: -1.0, 40000: 0.0}
 
 def open_text(path):
     """A text file for reading, gunzipped on the fly when its name ends in .gz."""
-    return (gzip.open if str(path).endswith(".gz") else open)(path, "rt")
+    return (gzip.open if str(path).endswith(".gz") else open)(path, "rt", encoding="utf-8")
 
 
 def read_log(path):

@@ -5,11 +5,14 @@ leaves it out, anything else unreadable an error."""
 import json
 import sys
 
+from paper_maps import open_text
+
 
 def read_jsonl(path):
     """The records of a JSON-lines file the project appends to (progress.jsonl, adaptation
-    records): a torn last line is dropped, an unreadable earlier line exits with its number."""
-    with open(path, encoding="utf-8") as f:
+    records), gzipped or not: a torn last line is dropped, an unreadable earlier line exits with
+    its number."""
+    with open_text(path) as f:
         text = f.read()
     whole = text[: text.rfind("\n") + 1]
     out = []

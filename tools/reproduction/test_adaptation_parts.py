@@ -1,7 +1,12 @@
 """Checks of adaptation_parts.py's own pieces (CI runs them with `python3 -m unittest discover -s
-tools/reproduction`): Part C's maps still building, and its cluster command."""
+tools/reproduction`): collecting a finished map, Part C's maps still building, and its cluster
+command."""
 
+import argparse
+import contextlib
 import gzip
+import io
+import json
 import os
 import tempfile
 import unittest
@@ -53,6 +58,40 @@ class ClusterCommand(unittest.TestCase):
             write_map(os.path.join(source, "maps"), "500-seed1", 500, 60000, ["1 1 0 0 0 0 0"])
             lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["B"], source, 3)
         self.assertNotIn("--launcher slurm", "\n".join(lines))
+
+
+class Collect(unittest.TestCase):
+    def test_a_finished_map_is_kept_gzipped_and_an_unfinished_one_left_out(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            run = os.path.join(tmp, "exp", "maps", "100-seed1")
+            os.makedirs(run)
+            files = {"config.toml": "niches = 100\n", "log.dat": "12 1 0.1 0.1 0.1\n",
+                     "progress.jsonl": '{"generation": 1}\n', "archive_12.dat": "0.1 0.5\n",
+                     "summary.json": json.dumps({"final_archive": "archive_12.dat", "elites": 1,
+                                                 "wall_seconds_this_session": 3.0})}
+            for name, text in files.items():
+                with open(os.path.join(run, name), "w") as f:
+                    f.write(text)
+            os.makedirs(os.path.join(tmp, "exp", "maps", "200-seed1"))
+            into = os.path.join(tmp, "data")
+            args = argparse.Namespace(exp=os.path.join(tmp, "exp"), into=into, commit="abc",
+                                      cores=2)
+            with contextlib.redirect_stdout(io.StringIO()), \
+                    contextlib.redirect_stderr(io.StringIO()):
+                adaptation_parts.collect(args)
+                kept = os.path.join(into, "maps", "100-seed1")
+                self.assertEqual(sorted(os.listdir(os.path.join(into, "maps"))), ["100-seed1"])
+                self.assertEqual(sorted(os.listdir(kept)), [
+                    "archive_12.dat.gz", "config.toml", "log.dat.gz", "map.json",
+                    "progress.jsonl.gz", "summary.json"])
+                for name in ("log.dat", "progress.jsonl", "archive_12.dat"):
+                    with gzip.open(os.path.join(kept, name + ".gz"), "rt") as f:
+                        self.assertEqual(f.read(), files[name])
+                # Collected again by a later commit, the map keeps the commit that built it.
+                args.commit = "later"
+                adaptation_parts.collect(args)
+            with open(os.path.join(kept, "map.json")) as f:
+                self.assertEqual(json.load(f)["commit"], "abc")
 
 
 class MapWithoutAWalkingGait(unittest.TestCase):
