@@ -25,7 +25,9 @@ Part B, part-c/ for Part C). `report` restores into EXP (default target/part-b o
 target/part-c; maps already there are kept), runs `gaitmap-experiments quality` and `stats` on
 it and prints the part's tables (report.py's, with the cost from the committed sessions), and
 with --figures copies the PNGs of `gaitmap-experiments figures` to OUT, and with --into writes
-the tables into that file between the part's two marker lines instead of printing them; `check`
+the tables into that file between the part's two marker lines instead of printing them (Part C's
+add where its maps still building stand, and every map's first 10,000 evaluations from the logs
+of its finished maps and of those in reproduction-data/in-progress/); `check`
 fails unless the block between those markers in the given file is exactly that report.
 Standard library only.
 """
@@ -52,8 +54,12 @@ class Part:
     """Where a part's data, experiment directory and tables live, what its cost table says of
     the builds it prices, and the command that builds more of its maps on a cluster."""
 
-    def __init__(self, name, data, exp, sizes, cost_note, cluster, in_progress=False):
+    def __init__(self, name, data, exp, sizes, cost_note, cluster, in_progress=False,
+                 starts_at=None):
         self.name = name
+        # The evaluations at which its maps' starts are compared (None: they are not), finished
+        # or still building.
+        self.starts_at = starts_at
         # Its two map sizes, smaller first (a size may have no finished map yet).
         self.sizes = sizes
         # Whether its unfinished maps are carried in reproduction-data/in-progress/.
@@ -78,7 +84,7 @@ PARTS = {
               f"These are the wall times of the builds named, on cores shared with other work; {TODAY}",
               "gaitmap-experiments maps runs/part-c --sizes {sizes} --repeats {maps} --launcher slurm "
               "--job-flag=--ntasks=N -- --budget {budget} --batch-size 12 --scheduling pipelined "
-              "--dump-period 20000 --no-http", in_progress=True),
+              "--dump-period 20000 --no-http", in_progress=True, starts_at=10_000),
 }
 IN_PROGRESS = os.path.join(ROOT, "reproduction-data", "in-progress")
 MAP_FILES = ["config.toml", "summary.json"]
@@ -275,12 +281,53 @@ def in_progress_lines(store, finished):
             *out, ""]
 
 
+def map_logs(folders):
+    """{map name: its log rows} of every map in the given folders (collected or in progress),
+    the first folder holding a map giving its log."""
+    logs = {}
+    for folder in folders:
+        for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+            path = os.path.join(folder, name, "log.dat.gz")
+            if name not in logs and os.path.exists(path):
+                logs[name] = paper_maps.read_log(path)
+    return logs
+
+
+def starts_lines(logs, at):
+    """Each map's first `at` evaluations, for the maps whose log reaches them: where its random
+    phase ended, the elites it left (the founders every offspring descends from) and the best of
+    them, and the niches filled and best gait at `at`; then the mean and spread a size."""
+    out = ["| map | the random phase ends (evaluations) | founders | best founder (m/s) | "
+           f"niches filled at {at:,} | best gait at {at:,} (m/s) |", "|---|---|---|---|---|---|"]
+    filled = {}
+    for name in sorted(logs, key=lambda n: (int(n.split("-")[0]), int(n.split("seed")[1]))):
+        rows, niches = logs[name], int(name.split("-")[0])
+        end = paper_maps.random_phase_end(rows, niches)
+        if end is None or rows[-1][0] < at:
+            continue
+        then = [r for r in rows if r[0] <= at][-1]
+        filled.setdefault(niches, []).append(then[1])
+        out.append(f"| {name} | {rows[end][0]:,} | {rows[end][1]} | {rows[end][2]:.3f} | "
+                   f"{then[1]} | {then[2]:.3f} |")
+    if not filled:
+        return []
+    spreads = "; ".join(f"{niches} niches {tables.mean(v):.0f} (sd {tables.fmt(tables.sd(v), 0)}, "
+                        f"{len(v)} map{'' if len(v) == 1 else 's'})" for niches, v in sorted(filled.items()))
+    return out + ["", f"Niches filled at {at:,} evaluations, mean over the maps of a size: "
+                  f"{spreads}.", ""]
+
+
 def report_text(args):
     """A part's tables as the committed data regenerates them (restored into args.exp, with
     quality and statistics recomputed by the binaries in args.bin)."""
     collected = os.path.join(args.source, "maps")
     finished = set(os.listdir(collected)) if os.path.isdir(collected) else set()
     building = in_progress_lines(IN_PROGRESS, finished) if args.part.in_progress else []
+    if args.part.starts_at:
+        logs = map_logs([collected, IN_PROGRESS])
+        starts = starts_lines(logs, args.part.starts_at)
+        if starts:
+            building += [f"### The first {args.part.starts_at:,} evaluations of every map\n", *starts]
     if not finished:
         return "\n".join([f"No map of Part {args.part.name} is finished yet.", ""] + building)
     restore(args)

@@ -6,11 +6,13 @@ centroid file, its newest checkpoint, its log.dat, progress.jsonl and archive du
 back, byte for byte, so that `resume` (or `gaitmap-experiments maps`, which resumes interrupted
 maps) goes on from the checkpoint.
 
-    python3 tools/reproduction/in_progress.py save runs/part-c/maps/100-seed1
+    python3 tools/reproduction/in_progress.py save runs/part-c/maps/100-seed1 [RUN...]
     python3 tools/reproduction/in_progress.py restore 100-seed1 runs/part-c/maps/100-seed1
+    python3 tools/reproduction/in_progress.py restore-all runs/part-c/maps
 
 Stop the run first (SIGTERM: it writes a checkpoint and exits). Saved maps go to
-reproduction-data/in-progress/NAME/, NAME the run directory's name. Standard library only.
+reproduction-data/in-progress/NAME/, NAME the run directory's name; `restore-all` puts every
+saved map back as MAPS/NAME, leaving those MAPS already holds. Standard library only.
 """
 
 import argparse
@@ -79,19 +81,40 @@ def restore(saved, run):
             shutil.copyfile(src, os.path.join(run, name))
 
 
+def restore_all(store, maps):
+    """Restores every map saved in `store` as `maps`/NAME, except those `maps` already holds;
+    returns the names restored."""
+    restored = []
+    for name in sorted(os.listdir(store)) if os.path.isdir(store) else []:
+        run = os.path.join(maps, name)
+        if os.path.exists(os.path.join(run, "config.toml")):
+            print(f"{run}: already holds a run, left as it is", file=sys.stderr)
+            continue
+        restore(os.path.join(store, name), run)
+        restored.append(name)
+    return restored
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
-    s = sub.add_parser("save", help="copy a stopped run directory's resumable state into the store")
-    s.add_argument("run")
+    s = sub.add_parser("save", help="copy stopped run directories' resumable state into the store")
+    s.add_argument("runs", nargs="+", metavar="run")
     s.add_argument("--store", default=STORE)
     r = sub.add_parser("restore", help="put a saved map back as a run directory")
     r.add_argument("name")
     r.add_argument("run")
     r.add_argument("--store", default=STORE)
+    a = sub.add_parser("restore-all", help="put every saved map back as a run directory in MAPS")
+    a.add_argument("maps")
+    a.add_argument("--store", default=STORE)
     args = ap.parse_args()
     if args.command == "save":
-        print(f"saved in {save(args.run, args.store)}")
+        for run in args.runs:
+            print(f"saved in {save(run, args.store)}")
+    elif args.command == "restore-all":
+        for name in restore_all(args.store, args.maps):
+            print(f"{os.path.join(args.maps, name)}: restored")
     else:
         restore(os.path.join(args.store, args.name), args.run)
         print(f"{args.run}: restored; continue it with gaitmap-master resume {args.run}")

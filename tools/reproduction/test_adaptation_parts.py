@@ -42,6 +42,31 @@ class MapsStillBuilding(unittest.TestCase):
             self.assertEqual(adaptation_parts.in_progress_lines(store, finished=set()), [])
 
 
+class Starts(unittest.TestCase):
+    def test_each_map_that_reached_the_mark_gives_its_founders_and_its_niches_there(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            collected, starts = os.path.join(tmp, "maps"), os.path.join(tmp, "in-progress")
+            # 100 niches: the random phase ends when 2 are filled (more than 1 %).
+            write_map(collected, "100-seed1", 100, 200000,
+                      ["12 1 0 0 0 0 0", "24 2 0.05 0.01 0 0 0", "9996 30 0.4 0.2 0 0 0",
+                       "10008 31 0.45 0.2 0 0 0"])
+            write_map(starts, "100-seed2", 100, 10000,
+                      ["12 2 0.5 0.3 0 0 0", "10000 50 0.6 0.3 0 0 0"])
+            # Also still in in-progress/, but the collected map's log is the one read.
+            write_map(starts, "100-seed1", 100, 10000, ["12 9 9 9 0 0 0", "10000 99 9 9 0 0 0"])
+            # Not yet at the mark: left out.
+            write_map(starts, "200-seed2", 200, 10000, ["12 3 0.1 0.1 0 0 0"])
+            logs = adaptation_parts.map_logs([collected, starts])
+        lines = adaptation_parts.starts_lines(logs, 10000)
+        self.assertEqual(lines[2:4], ["| 100-seed1 | 24 | 2 | 0.010 | 30 | 0.080 |",
+                                      "| 100-seed2 | 12 | 2 | 0.100 | 50 | 0.120 |"])
+        self.assertEqual(len([l for l in lines if l.startswith("| 200")]), 0)
+        self.assertIn("100 niches 40 (sd 14, 2 maps).", lines[-2])
+
+    def test_no_map_at_the_mark_is_no_table(self):
+        self.assertEqual(adaptation_parts.starts_lines({"100-seed1": [(12, 2, 0.0, 0.0, 2)]}, 10000), [])
+
+
 class ClusterCommand(unittest.TestCase):
     def test_part_c_names_the_maps_a_size_that_would_decide_with_its_own_budget(self):
         with tempfile.TemporaryDirectory() as source:

@@ -1,6 +1,8 @@
 """in_progress.py carries a stopped run directory's resumable state through the repository and
 back byte for byte (CI runs it with `python3 -m unittest discover -s tools/reproduction`)."""
 
+import contextlib
+import io
 import os
 import tempfile
 import unittest
@@ -40,6 +42,26 @@ class SaveAndRestore(unittest.TestCase):
             # A run directory that holds a run is never overwritten.
             with self.assertRaises(SystemExit):
                 in_progress.restore(saved, back)
+
+    def test_restore_all_puts_back_every_saved_map_but_those_already_there(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            store, maps = os.path.join(tmp, "store"), os.path.join(tmp, "maps")
+            for name in ("100-seed2", "200-seed2"):
+                run = os.path.join(tmp, "runs", name)
+                os.makedirs(run)
+                for file, data in (("config.toml", name), ("checkpoint-00000001.bin", "c")):
+                    with open(os.path.join(run, file), "w") as f:
+                        f.write(data)
+                in_progress.save(run, store)
+            os.makedirs(os.path.join(maps, "200-seed2"))
+            with open(os.path.join(maps, "200-seed2", "config.toml"), "w") as f:
+                f.write("a run of its own")
+            with contextlib.redirect_stderr(io.StringIO()):
+                self.assertEqual(in_progress.restore_all(store, maps), ["100-seed2"])
+            with open(os.path.join(maps, "100-seed2", "config.toml")) as f:
+                self.assertEqual(f.read(), "100-seed2")
+            with open(os.path.join(maps, "200-seed2", "config.toml")) as f:
+                self.assertEqual(f.read(), "a run of its own")
 
     def test_a_run_without_a_checkpoint_is_refused(self):
         with tempfile.TemporaryDirectory() as tmp:
