@@ -10,7 +10,6 @@ Standard library only.
 """
 
 import argparse
-import gzip
 import os
 import shutil
 import socket
@@ -18,10 +17,11 @@ import subprocess
 import sys
 import tempfile
 import time
-import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
+sys.path.insert(0, os.path.join(HERE, "reproduction"))
+import adaptation_parts  # noqa: E402  (a collected map is restored as Part B's restore does)
 MAPS = os.path.join(ROOT, "reproduction-data", "adaptation", "maps")
 
 
@@ -55,24 +55,7 @@ def run_directory(name, bin, tmp):
     source = os.path.join(MAPS, name)
     if not os.path.isdir(source):
         sys.exit(f"no committed map {name} in {MAPS}")
-    run = os.path.join(tmp, name)
-    os.makedirs(run)
-    shutil.copy(os.path.join(source, "config.toml"), run)
-    packed = [f for f in os.listdir(source) if f.startswith("archive_") and f.endswith(".dat.gz")]
-    if len(packed) != 1:
-        sys.exit(f"{source} holds {len(packed)} gzipped archives; expected one")
-    archive = os.path.join(run, packed[0][:-3])
-    for name, out in ((packed[0], archive), ("log.dat.gz", os.path.join(run, "log.dat"))):
-        with gzip.open(os.path.join(source, name)) as src, open(out, "wb") as dst:
-            shutil.copyfileobj(src, dst)
-    with open(os.path.join(run, "config.toml"), "rb") as f:
-        config = tomllib.load(f)
-    centroids = os.path.join(run, f"centroids_{config['niches']}_6.dat")
-    subprocess.run([f"{bin}/gaitmap-master", "cvt", "--niches", str(config["niches"]),
-                    "--samples", str(config["cvt_samples"]), "--seed", str(config["cvt_seed"]),
-                    "--out", centroids], check=True, stdout=subprocess.DEVNULL,
-                   stderr=subprocess.DEVNULL)
-    return archive, centroids
+    return adaptation_parts.restore_map(source, os.path.join(tmp, name), bin)
 
 
 def main():

@@ -168,6 +168,29 @@ def collect(args):
     print(f"{collected} finished maps in {args.into}")
 
 
+def restore_map(src, dst, bin):
+    """Writes the collected map `src` back as the run directory `dst`: its files unzipped and
+    its centroids recomputed by `bin`/gaitmap-master; returns the archive's and the centroids'
+    paths."""
+    os.makedirs(dst, exist_ok=True)
+    for file in MAP_FILES:
+        shutil.copyfile(os.path.join(src, file), os.path.join(dst, file))
+    for file in (LOG, PROGRESS):
+        if os.path.exists(os.path.join(src, file + ".gz")):
+            gunzip_file(os.path.join(src, file + ".gz"), os.path.join(dst, file))
+    with open(os.path.join(src, "map.json")) as f:
+        packed = json.load(f)["archive"]
+    archive = os.path.join(dst, packed[:-len(".gz")])
+    gunzip_file(os.path.join(src, packed), archive)
+    config = config_values(os.path.join(src, "config.toml"))
+    niches, samples, seed = config["niches"], config["cvt_samples"], config["cvt_seed"]
+    centroids = os.path.join(dst, f"centroids_{niches}_6.dat")
+    subprocess.run([os.path.join(bin, "gaitmap-master"), "cvt", "--niches", niches,
+                    "--samples", samples, "--seed", seed, "--out", centroids], check=True,
+                   stdout=sys.stderr)
+    return archive, centroids
+
+
 def restore(args):
     maps = os.path.join(args.source, "maps")
     if not os.path.isdir(maps):
@@ -177,21 +200,7 @@ def restore(args):
         if os.path.exists(os.path.join(dst, "summary.json")):
             print(f"{name}: already in {args.exp}", file=sys.stderr)
             continue
-        os.makedirs(dst, exist_ok=True)
-        for file in MAP_FILES:
-            shutil.copyfile(os.path.join(src, file), os.path.join(dst, file))
-        for file in (LOG, PROGRESS):
-            if os.path.exists(os.path.join(src, file + ".gz")):
-                gunzip_file(os.path.join(src, file + ".gz"), os.path.join(dst, file))
-        with open(os.path.join(src, "map.json")) as f:
-            archive = json.load(f)["archive"]
-        gunzip_file(os.path.join(src, archive), os.path.join(dst, archive[:-len(".gz")]))
-        config = config_values(os.path.join(src, "config.toml"))
-        niches, samples, seed = config["niches"], config["cvt_samples"], config["cvt_seed"]
-        centroids = os.path.join(dst, f"centroids_{niches}_6.dat")
-        subprocess.run([os.path.join(args.bin, "gaitmap-master"), "cvt", "--niches", niches,
-                        "--samples", samples, "--seed", seed, "--out", centroids], check=True,
-                       stdout=sys.stderr)
+        restore_map(src, dst, args.bin)
         print(f"{name}: restored", file=sys.stderr)
     copy_records(args.source, args.exp)
 
