@@ -270,10 +270,16 @@ pub struct Comparison {
     pub welch: Option<Welch>,
 }
 
+/// A map-quality measure's name and how it is read from a map's quality.
+type QualityMetric = (
+    &'static str,
+    fn(&gaitmap_common::qd::quality::MapQuality) -> f64,
+);
+
 /// The map-quality measures compared between sizes, one value per map: the paper tests global
 /// performance; the others show whether its coverage, reliability and precision differences are
 /// more than the spread between maps.
-const QUALITY_METRICS: [(&str, fn(&gaitmap_common::qd::quality::MapQuality) -> f64); 4] = [
+const QUALITY_METRICS: [QualityMetric; 4] = [
     ("global performance", |q| q.global_performance),
     ("coverage", |q| q.coverage),
     ("global reliability", |q| q.global_reliability),

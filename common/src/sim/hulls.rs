@@ -35,6 +35,9 @@ struct LinkHull {
     axes: Matrix3<f64>,
 }
 
+/// A triangle mesh: vertices, and triangles as indices into them.
+pub type TriangleMesh = (Vec<[f32; 3]>, Vec<[u32; 3]>);
+
 /// The hull of every link kind, built once per simulator and shared by its worlds.
 #[derive(Clone, Debug)]
 pub struct Hulls {
@@ -78,7 +81,7 @@ impl Hulls {
 
     /// The hull of `part` as a triangle mesh in its link's frame (vertices, and triangles as
     /// indices into them): what a replay draws as the link's shape.
-    pub fn triangles(&self, part: Part) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    pub fn triangles(&self, part: Part) -> TriangleMesh {
         let (vertices, triangles) = self.links[Self::kind(part)].shape.to_trimesh();
         (vertices.iter().map(|v| v.to_array()).collect(), triangles)
     }

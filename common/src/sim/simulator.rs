@@ -1,7 +1,7 @@
 //! The evaluation loop: build the gait tables, spawn the robot, step the physics at 240 Hz while
 //! the servos follow the tables, and stop at the first contact map building forbids.
 
-use super::hulls::Hulls;
+use super::hulls::{Hulls, TriangleMesh};
 use super::outcome::{failed, Evaluation, Termination};
 use super::parts::Part;
 use super::settings::SimSettings;
@@ -118,7 +118,7 @@ impl Simulator {
     /// Every link's hull (the convex hull of the paper robot's mesh of it, which map building
     /// collides) as a triangle mesh in its link's frame, in the order of
     /// [`Simulator::link_shapes`]'s parts: how a replay draws the robot.
-    pub fn link_hulls(&self) -> Vec<(Vec<[f32; 3]>, Vec<[u32; 3]>)> {
+    pub fn link_hulls(&self) -> Vec<TriangleMesh> {
         self.link_shapes()
             .0
             .into_iter()

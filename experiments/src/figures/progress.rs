@@ -34,8 +34,11 @@ fn evaluations_label(x: f64, x_max: f64) -> String {
     }
 }
 
-/// Per log line: (evaluations, mean, min, max) of `value` over the maps.
-fn band(series: &SizeSeries, value: &dyn Fn(&LogEntry) -> f64) -> Vec<(f64, f64, f64, f64)> {
+/// One log line's (evaluations, mean, min, max) of a value over the maps of a size.
+type BandPoint = (f64, f64, f64, f64);
+
+/// Per log line: the band of `value` over the maps.
+fn band(series: &SizeSeries, value: &dyn Fn(&LogEntry) -> f64) -> Vec<BandPoint> {
     let lines = series.logs.iter().map(Vec::len).min().unwrap_or(0);
     let step = (lines / 400).max(1);
     (0..lines)
@@ -85,7 +88,7 @@ impl Figure for ProgressFigure {
             ),
         ];
         for (panel, (name, y_label, value)) in panels.iter().zip(metrics.iter()) {
-            let bands: Vec<(usize, Vec<(f64, f64, f64, f64)>)> = self
+            let bands: Vec<(usize, Vec<BandPoint>)> = self
                 .sizes
                 .iter()
                 .map(|s| (s.niches, band(s, &|e| value(e, s))))

@@ -573,6 +573,10 @@ impl NearDrift {
 
 /// Assigns every point to its nearest centre (searching only where the bounds cannot decide),
 /// returning per-centre coordinate sums and counts, and how many assignments changed.
+/// One chunk's slices of [`Bounds`] (assigned centroid, upper and lower bound), which one
+/// thread at a time updates.
+type BoundsChunk<'a> = (&'a mut [u32], &'a mut [f64], &'a mut [f64]);
+
 fn assign(
     samples: &Samples,
     tree: &KdTree,
@@ -597,7 +601,7 @@ fn assign(
     });
     let room = std::sync::Condvar::new();
     let lock = || merge.lock().unwrap_or_else(|p| p.into_inner());
-    let bound_chunks: Vec<std::sync::Mutex<(&mut [u32], &mut [f64], &mut [f64])>> = bounds
+    let bound_chunks: Vec<std::sync::Mutex<BoundsChunk<'_>>> = bounds
         .assigned
         .chunks_mut(CHUNK)
         .zip(bounds.upper.chunks_mut(CHUNK))
