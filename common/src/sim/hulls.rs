@@ -9,10 +9,11 @@
 
 use super::parts::Part;
 use super::settings::SimSettings;
+use super::support::SupportHull;
 use crate::hexapod::robot::{JointKind, RobotModel};
 use rapier3d::na::Matrix3;
 use rapier3d::parry::query;
-use rapier3d::parry::shape::ConvexPolyhedron;
+use rapier3d::parry::shape::{ConvexPolyhedron, SupportMap};
 use rapier3d::prelude::*;
 use std::sync::Arc;
 
@@ -26,7 +27,7 @@ const KINDS: [&str; 4] = ["base", "coxa", "femur", "tibia"];
 /// its reach is computed from.
 #[derive(Clone, Debug)]
 struct LinkHull {
-    shape: ConvexPolyhedron,
+    shape: SupportHull,
     /// Centre and half extents of the hull's bounding box in the link frame, m.
     centre: Vector,
     half_extents: Vector,
@@ -68,8 +69,10 @@ impl Hulls {
             let [ixx, ixy, ixz, iyy, iyz, izz] = specs[i].inertia;
             let inertia = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
             LinkHull {
-                shape: ConvexPolyhedron::from_convex_hull(&points)
-                    .expect("the embedded hulls are 3-D"),
+                shape: SupportHull::new(
+                    ConvexPolyhedron::from_convex_hull(&points)
+                        .expect("the embedded hulls are 3-D"),
+                ),
                 centre: 0.5 * (low + high),
                 half_extents: 0.5 * (high - low),
                 com: specs[i].com,
@@ -82,7 +85,7 @@ impl Hulls {
     /// The hull of `part` as a triangle mesh in its link's frame (vertices, and triangles as
     /// indices into them): what a replay draws as the link's shape.
     pub fn triangles(&self, part: Part) -> TriangleMesh {
-        let (vertices, triangles) = self.links[Self::kind(part)].shape.to_trimesh();
+        let (vertices, triangles) = self.links[Self::kind(part)].shape.hull().to_trimesh();
         (vertices.iter().map(|v| v.to_array()).collect(), triangles)
     }
 
@@ -210,9 +213,12 @@ impl HullWatch {
                 continue;
             }
             let (hi, hj) = (&hulls.links[self.links[i].1], &hulls.links[self.links[j].1]);
-            let apart = query::distance(&poses[i], &hi.shape, &poses[j], &hj.shape)
-                .expect("convex hulls have a distance")
-                .distance;
+            // What `query::distance` computes for two convex polyhedra, with the faster support.
+            let apart = query::details::distance_support_map_support_map(
+                &poses[i].inv_mul(&poses[j]),
+                &hi.shape,
+                &hj.shape,
+            );
             if apart <= pair.touching {
                 return Some((self.links[i].0, self.links[j].0));
             }
@@ -294,5 +300,54 @@ mod tests {
         // 6 body-tibia, 6 coxa-tibia, 9 pairs for each of the 15 pairs of legs.
         assert_eq!(watch.pairs.len(), 6 + 6 + 15 * 9);
         assert_eq!(watch.ground.len(), 1 + 6 * 2);
+    }
+
+    #[test]
+    fn support_hulls_give_the_vertex_parrys_scan_gives() {
+        // Every support point the contact rule asks for must be the one parry's scan of all the
+        // vertices returns, bit for bit, ties (face normals, axes) and odd directions included.
+        use rand::{Rng, SeedableRng};
+        let hulls = Hulls::new(&RobotModel::embedded().unwrap());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for link in &hulls.links {
+            let (fast, hull) = (&link.shape, link.shape.hull());
+            let mut dirs: Vec<Vector> = (0..20_000)
+                .map(|_| {
+                    Vector::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    )
+                })
+                .collect();
+            let steps = [-1.0, -0.5, 0.0, 0.5, 1.0];
+            for x in steps {
+                for y in steps {
+                    for z in steps {
+                        dirs.push(Vector::new(x, y, z));
+                    }
+                }
+            }
+            dirs.extend(hull.faces().iter().map(|f| f.normal));
+            dirs.extend(hull.points().iter().copied());
+            let scaled: Vec<Vector> = dirs
+                .iter()
+                .flat_map(|&d| [1e-25, 1e-12, 1e6, 1e12, 1e30].map(|k| d * k))
+                .collect();
+            dirs.extend(scaled);
+            dirs.extend([
+                Vector::NAN,
+                Vector::INFINITY,
+                Vector::new(1.0, Real::NAN, 0.0),
+            ]);
+            for dir in dirs {
+                let (got, want) = (fast.local_support_point(dir), hull.local_support_point(dir));
+                assert_eq!(
+                    got.to_array().map(f32::to_bits),
+                    want.to_array().map(f32::to_bits),
+                    "along {dir}"
+                );
+            }
+        }
     }
 }

@@ -17,6 +17,7 @@ mod parts;
 pub mod reference;
 mod settings;
 mod simulator;
+mod support;
 #[cfg(test)]
 mod tests;
 pub mod trace;
