@@ -168,6 +168,16 @@ def collect(args):
     print(f"{collected} finished maps in {args.into}")
 
 
+def require_binaries(bin):
+    """Stops with one line naming the missing binary, before any restore has begun: a fresh
+    checkout has no target/release yet."""
+    for name in ("gaitmap-master", "gaitmap-experiments"):
+        path = os.path.join(bin, name)
+        if not os.access(path, os.X_OK):
+            sys.exit(f"{path} not found: build it first (cargo build --release) "
+                     f"or name its folder with --bin")
+
+
 def restore_map(src, dst, bin):
     """Writes the collected map `src` back as the run directory `dst`: its files unzipped and
     its centroids recomputed by `bin`/gaitmap-master; returns the archive's and the centroids'
@@ -420,6 +430,8 @@ def main():
     k.add_argument("--bin", default=release)
     args = ap.parse_args()
     args.part = PARTS[args.part]
+    if args.command != "collect":
+        require_binaries(args.bin)
     if args.command == "collect":
         args.into = args.into or args.part.data
     else:

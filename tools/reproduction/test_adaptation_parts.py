@@ -26,6 +26,20 @@ def write_map(folder, name, niches, budget, log_lines):
         f.write("".join(line + "\n" for line in log_lines))
 
 
+class Binaries(unittest.TestCase):
+    def test_a_folder_without_the_binaries_stops_with_their_name(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            with self.assertRaises(SystemExit) as stop:
+                adaptation_parts.require_binaries(tmp)
+            self.assertIn(os.path.join(tmp, "gaitmap-master"), str(stop.exception))
+            for name in ("gaitmap-master", "gaitmap-experiments"):
+                path = os.path.join(tmp, name)
+                with open(path, "w") as f:
+                    f.write("#!/bin/sh\n")
+                os.chmod(path, 0o755)
+            adaptation_parts.require_binaries(tmp)
+
+
 class MapsStillBuilding(unittest.TestCase):
     def test_each_unfinished_map_says_its_evaluations_niches_and_best_gait(self):
         with tempfile.TemporaryDirectory() as store:
