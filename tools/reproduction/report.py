@@ -66,6 +66,17 @@ def sd(values):
     return math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1))
 
 
+def pooled_sd(groups):
+    """The standard deviation pooled over the groups that have one (two values or more), each
+    weighted by its values less one: with equal groups, the root of the mean variance; with a
+    group of one value, the others' alone. NaN when no group has two values."""
+    spread = [(len(g) - 1, sd(g)) for g in groups if len(g) >= 2]
+    freedom = sum(df for df, _ in spread)
+    if not freedom:
+        return float("nan")
+    return math.sqrt(sum(df * s * s for df, s in spread) / freedom)
+
+
 def fmt(value, digits=3, sign=""):
     """A number with `digits` decimals (`sign` "+" to show it always), "-" for none or NaN."""
     return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:{sign}.{digits}f}"
@@ -407,21 +418,24 @@ def deciding_table(exp, presets, small, large):
     most = 0
     for label, paper, values in measures:
         of = [by_size(values, rows, size) for size in (small, large)]
-        spread = math.sqrt((sd(of[0]) ** 2 + sd(of[1]) ** 2) / 2)
+        spread = pooled_sd(of)
         seen = mean(of[0]) - mean(of[1])
         paper_here = PAPER_RELATIVE[paper] * mean(of[1])
         # A size with one map (or none that varies) has no spread to plan from.
         known = math.isfinite(spread) and spread > 0
         needed = maps_needed(spread, paper_here) if known else None
         most = max(most, needed or 0)
-        out.append(f"| {label} | {min(len(v) for v in of)} | {fmt(spread)} | {fmt(seen, sign='+')} m/s | "
+        counts = (str(len(of[0])) if len(of[0]) == len(of[1])
+                  else f"{len(of[0])} ({small}), {len(of[1])} ({large})")
+        out.append(f"| {label} | {counts} | {fmt(spread)} | {fmt(seen, sign='+')} m/s | "
                    f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {fmt(paper_here, sign='+')} m/s | "
                    f"{needed or '-'} | {beyond(maps_needed(spread, seen)) if known and seen else '-'} |")
     out.append("")
     out.append("(An 80 %-power estimate: the maps a size that a two-sided t-test between the "
                "sizes, one value a map, at p < 0.05 needs to find the difference 4 times in 5, "
                "if the spread between maps is what these few maps show (the sd pooled over the "
-               "two sizes). Differences: the smaller size minus the larger; the paper's relative "
+               "sizes that have two maps or more, each weighted by its maps less one; from few "
+               "maps the sd, and so the count, is itself uncertain). Differences: the smaller size minus the larger; the paper's relative "
                "to its 40k maps, applied to our larger maps.)")
     out.append("")
     return out, most

@@ -113,7 +113,9 @@ class Tables(unittest.TestCase):
         lines, most = report.deciding_table(self.exp, self.presets, 100, 200)
         small = [self.best[f"100-seed{s}"] for s in (1, 2, 3)]
         large = [self.best[f"200-seed{s}"] for s in (1, 2, 3)]
+        # Equal sizes: the pooled sd is the root of the mean variance.
         spread = math.sqrt((report.sd(small) ** 2 + report.sd(large) ** 2) / 2)
+        self.assertAlmostEqual(report.pooled_sd([small, large]), spread, places=12)
         paper = report.PAPER_RELATIVE["best speed"] * report.mean(large)
         needed = report.maps_needed(spread, paper)
         row = next(line for line in lines if line.startswith("| best intact gait |"))
@@ -136,6 +138,28 @@ class Tables(unittest.TestCase):
         self.assertEqual(most, 0)
         row = next(line for line in lines if line.startswith("| best intact gait |"))
         self.assertTrue(row.endswith("| - | - |"), row)
+
+    def test_a_size_with_one_map_leaves_the_spread_to_the_other(self):
+        rows = report.read_quality(self.exp)
+        with (self.exp / "quality.csv").open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(r for r in rows if r["seed"] == "1" or r["map"] == "100-seed2")
+        lines, most = report.deciding_table(self.exp, self.presets, 100, 200)
+        small = [self.best[f"100-seed{s}"] for s in (1, 2)]
+        row = next(line for line in lines if line.startswith("| best intact gait |"))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        self.assertEqual(cells[1], "2 (100), 1 (200)")
+        self.assertEqual(cells[2], f"{report.sd(small):.3f}")
+        paper = report.PAPER_RELATIVE["best speed"] * self.best["200-seed1"]
+        self.assertEqual(cells[6], str(report.maps_needed(report.sd(small), paper)))
+        self.assertGreater(most, 0)
+
+    def test_pooling_weights_each_size_by_its_maps_less_one(self):
+        a, b = [1.0, 2.0, 3.0], [5.0, 7.0]
+        expected = math.sqrt((2 * report.sd(a) ** 2 + 1 * report.sd(b) ** 2) / 3)
+        self.assertAlmostEqual(report.pooled_sd([a, b]), expected, places=12)
+        self.assertTrue(math.isnan(report.pooled_sd([[1.0], [2.0]])))
 
     def test_per_map_rows_count_the_cases_faster_than_the_tripod(self):
         lines = report.per_map_table(self.exp, self.presets)
