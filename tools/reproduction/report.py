@@ -82,11 +82,21 @@ def fmt(value, digits=3, sign=""):
     return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:{sign}.{digits}f}"
 
 
+def span(values, render):
+    """"min-max" of some values as `render` writes them, or the one value where both read the
+    same (a size with one map)."""
+    low, high = render(min(values)), render(max(values))
+    return low if low == high else f"{low}-{high}"
+
+
 def spread_cell(values, digits=3):
-    """"mean (min-max)" of some values, "-" for none (a size with no finished map yet)."""
+    """"mean (min-max)" of some values, the value alone where they all read the same (one map),
+    "-" for none (a size with no finished map yet)."""
     if not values:
         return "-"
-    return f"{fmt(mean(values), digits)} ({fmt(min(values), digits)}-{fmt(max(values), digits)})"
+    if span(values, lambda v: fmt(v, digits)) == fmt(mean(values), digits):
+        return fmt(mean(values), digits)
+    return f"{fmt(mean(values), digits)} ({span(values, lambda v: fmt(v, digits))})"
 
 
 fmt_p = paper_maps.fmt_p
@@ -287,8 +297,8 @@ def regime_table(exp, rows, presets, small, large):
         below[size] = (sum(b < tripod for b in best) if tripod else None, len(best))
         shares = [e / b * 100 for e, b in zip(ends, budgets)]
         out.append(f"| here, {len(best)} map{'' if len(best) == 1 else 's'} | {size:,} | {max(budgets):,} | "
-                   f"{min(ends):,}-{max(ends):,} | {min(shares):.0f}-{max(shares):.0f} % | "
-                   f"{mean(offspring):,.0f} | {min(best):.3f}-{max(best):.3f} |")
+                   f"{span(ends, '{:,}'.format)} | {span(shares, '{:.0f}'.format)} % | "
+                   f"{mean(offspring):,.0f} | {span(best, '{:.3f}'.format)} |")
     if PAPER_LOGS.exists():
         logs = paper_maps.read_paper_logs(PAPER_LOGS)
         for key, label in (("small", "20k"), ("large", "40k")):

@@ -203,8 +203,9 @@ class Tables(unittest.TestCase):
         lines = report.regime_table(self.exp, rows, [("mailer2021", tripod)], 100, 200)
         row = next(line for line in lines if line.startswith("| here, 3 maps | 100 |"))
         cells = [c.strip() for c in row.strip("|").split("|")]
-        self.assertEqual(cells[3], "2,000-2,000")
-        self.assertEqual(cells[4], "20-20 %")
+        # Every map's phase ends at the same count: one figure, not "2,000-2,000".
+        self.assertEqual(cells[3], "2,000")
+        self.assertEqual(cells[4], "20 %")
         self.assertEqual(cells[5], "80")
         # Best intact gaits 0.18, 0.21, 0.21 at 200 niches: one below the tripod's 0.21.
         self.assertIn("200 niches 1 of 3", lines[-2])
@@ -239,10 +240,19 @@ class Tables(unittest.TestCase):
         # Only the paired test of the 100-niche maps against the tripod can be run: a size
         # comparison needs maps of both sizes.
         self.assertIn("Holm's correction over the 1 tests", text)
-        self.assertIn("| coverage | 0.800 (0.800-0.800) | - | - (-) |", text)
+        self.assertIn("| coverage | 0.800 | - | - (-) |", text)
         # A size the experiment does not have is an error, not a silent third column.
         with self.assertRaises(SystemExit):
             report.two_sizes(self.exp, (200, 500))
+
+    def test_a_range_of_one_value_is_written_once(self):
+        self.assertEqual(report.span([4692], "{:,}".format), "4,692")
+        self.assertEqual(report.span([4692, 6936], "{:,}".format), "4,692-6,936")
+        # Values that differ but read the same at the digits shown are one figure.
+        self.assertEqual(report.span([2.3, 2.4], "{:.0f}".format), "2")
+        self.assertEqual(report.spread_cell([0.094]), "0.094")
+        self.assertEqual(report.spread_cell([0.05, 0.1]), "0.075 (0.050-0.100)")
+        self.assertEqual(report.spread_cell([]), "-")
 
     def test_failed_legs_are_named(self):
         self.assertEqual(report.legs_named("1"), "leg 1")
