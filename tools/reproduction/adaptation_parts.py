@@ -253,27 +253,43 @@ def cost_table(part, source):
     return out
 
 
-def deciding_cost(part, source, most):
+def saved_evaluations(store, name):
+    """The evaluations a map carried in `store` (reproduction-data/in-progress/) has, from its
+    saved log, or 0 if it is not there."""
+    log = os.path.join(store, name, "log.dat.gz")
+    return paper_maps.read_log(log)[-1][0] if os.path.exists(log) else 0
+
+
+def deciding_cost(part, source, most, store=None):
     """What building maps up to `most` a size would cost at today's offspring price (the cost
-    table's), and the cluster command that builds them where the part has one."""
+    table's): the maps seeded 1 to `most` not yet finished, less what those begun and carried in
+    `store` already have, and the cluster command that builds them where the part has one."""
     from map_cost import offspring_price
     per = offspring_price()
     maps = os.path.join(source, "maps")
-    names = os.listdir(maps)
-    budgets = {config_values(os.path.join(maps, n, "config.toml"))["budget"] for n in names}
+    finished = set(os.listdir(maps))
+    budgets = {config_values(os.path.join(maps, n, "config.toml"))["budget"] for n in finished}
     if len(budgets) != 1:
         sys.exit(f"error: the maps in {maps} have budgets {sorted(budgets)}: one was expected")
     budget = int(budgets.pop())
-    more = most * len(part.sizes) - len(names)
-    hours = more * budget * per / 3600
+    wanted = [f"{size}-seed{seed}" for size in part.sizes for seed in range(1, most + 1)]
+    more = [name for name in wanted if name not in finished]
+    done = {name: saved_evaluations(store, name) if store else 0 for name in more}
+    left = sum(budget - min(n, budget) for n in done.values())
+    begun = sum(n > 0 for n in done.values())
+    hours = left * per / 3600
+    carried = f", {begun} of them begun (carried in `reproduction-data/in-progress/`)" if begun else ""
     out = [f"Finding the paper's difference in every measure above needs {most} maps a size: "
-           f"{more} more maps of {budget:,} evaluations, {hours:,.0f} core-hours at "
-           f"{per:.3f} core-seconds per evaluation, the cost table's offspring price "
-           f"({hours / 2 / 24:.1f} days on 2 cores).", ""]
+           f"{len(more)} more maps of {budget:,} evaluations{carried}, {left:,} evaluations "
+           f"left, {hours:,.0f} core-hours at {per:.3f} core-seconds per evaluation, the cost "
+           f"table's offspring price ({hours / 2 / 24:.1f} days on 2 cores).", ""]
     if part.cluster:
         command = part.cluster.format(sizes=",".join(map(str, part.sizes)), maps=most,
                                       budget=budget)
-        out += ["On a cluster (the maps seeded 1 to that count; finished ones are kept):", "",
+        resumed = (" and begun ones go on from their checkpoints once `python3 "
+                   "tools/reproduction/in_progress.py restore-all runs/part-c/maps` has put them "
+                   "back") if begun else ""
+        out += [f"On a cluster (the maps seeded 1 to that count; finished ones are kept{resumed}):", "",
                 "```sh", command, "```", ""]
     return out
 
@@ -372,7 +388,8 @@ def report_text(args):
     deciding, most = tables.deciding_table(exp, presets, small, large)
     lines += deciding
     if most:
-        lines += deciding_cost(args.part, args.source, most)
+        lines += deciding_cost(args.part, args.source, most,
+                               IN_PROGRESS if args.part.in_progress else None)
     else:
         lines += ["No spread between maps is known yet (a size with one map has none), so the "
                   "maps that would decide are not estimated.", ""]

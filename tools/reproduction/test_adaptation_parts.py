@@ -92,6 +92,21 @@ class ClusterCommand(unittest.TestCase):
         self.assertIn("12 more maps of 200,000 evaluations", text)
         self.assertIn("--sizes 100,200 --repeats 7 --launcher slurm", text)
         self.assertIn("-- --budget 200000 --batch-size 12", text)
+        self.assertNotIn("begun", text)
+        # Maps begun and carried between sittings need only the evaluations they lack: of the
+        # 12 (seeds 2 to 7 of both sizes), 100-seed2 has 150,000 and 200-seed3 10,000; a map
+        # past the count (seed 9) and a finished one still in the store change nothing.
+        with tempfile.TemporaryDirectory() as source, tempfile.TemporaryDirectory() as store:
+            maps = os.path.join(source, "maps")
+            for name, niches in (("100-seed1", 100), ("200-seed1", 200)):
+                write_map(maps, name, niches, 200000, ["1 1 0 0 0 0 0"])
+            for name, niches, evaluations in (("100-seed2", 100, 150000), ("200-seed3", 200, 10000),
+                                              ("100-seed9", 100, 50000), ("200-seed1", 200, 90000)):
+                write_map(store, name, niches, 200000, [f"{evaluations} 1 0 0 0 0 0"])
+            text = "\n".join(adaptation_parts.deciding_cost(adaptation_parts.PARTS["C"], source, 7, store))
+        self.assertIn("12 more maps of 200,000 evaluations, 2 of them begun", text)
+        self.assertIn(f"{12 * 200000 - 150000 - 10000:,} evaluations left", text)
+        self.assertIn("in_progress.py restore-all runs/part-c/maps", text)
         # Part B's maps were built by run.sh, which its own text gives.
         with tempfile.TemporaryDirectory() as source:
             write_map(os.path.join(source, "maps"), "500-seed1", 500, 60000, ["1 1 0 0 0 0 0"])
