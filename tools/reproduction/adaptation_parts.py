@@ -81,7 +81,9 @@ PARTS = {
               "These are the wall times of builds before the same-bits rapier patch, on cores "
               f"shared with other work; {TODAY}", None),
     "C": Part("C", "part-c", "part-c", (100, 200),
-              f"These are the wall times of the builds named, on cores shared with other work; {TODAY}",
+              "These are the CPU times of the builds named: the master with its in-process "
+              "workers, between the records of each map's progress.jsonl, over the offspring "
+              f"(the seconds column: that CPU time over the cores its map.json names); {TODAY}",
               "gaitmap-experiments maps runs/part-c --sizes {sizes} --repeats {maps} --launcher slurm "
               "--job-flag=--ntasks=N -- --budget {budget} --batch-size 12 --scheduling pipelined "
               "--dump-period 20000 --no-http", in_progress=True, starts_at=10_000),
