@@ -347,6 +347,15 @@ mod tests {
                     want.to_array().map(f32::to_bits),
                     "along {dir}"
                 );
+                // The scan a CPU without AVX runs, where this one runs the AVX build.
+                if dir.is_finite() && dir.abs().max_element() < 1e15 {
+                    let portable = hull.points()[fast.scan(dir)];
+                    assert_eq!(
+                        portable.to_array().map(f32::to_bits),
+                        want.to_array().map(f32::to_bits),
+                        "along {dir}, without AVX"
+                    );
+                }
             }
         }
     }

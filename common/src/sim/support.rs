@@ -3,7 +3,8 @@
 //! and each GJK iteration asks each hull for its vertex farthest along a direction: parry scans
 //! the vertices one by one (233 for a tibia), about a sixth of a bred genome's evaluation. Here
 //! the vertices are stored coordinate by coordinate, so the scan for the largest dot product
-//! runs eight vertices at a time, and a second pass returns the first vertex that reaches it.
+//! runs eight vertices at a time (one instruction for eight on a CPU with AVX, found at run
+//! time), and a second pass, comparing eight at once, returns the first vertex that reaches it.
 //! Each dot product is computed with the operations of parry's (glam's `dot`), so the vertex
 //! returned is parry's: the largest dot product, the first such vertex in the hull's order.
 //! Every distance, and every bit of every evaluation, is what it was.
@@ -55,6 +56,27 @@ impl SupportHull {
         if !(dir.is_finite() && dir.abs().max_element() < 1e15) {
             return rapier3d::parry::utils::point_cloud_support_point_id(dir, self.hull.points());
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: this CPU has AVX (checked just above), the one condition of calling it.
+            return unsafe { self.scan_avx(dir) };
+        }
+        self.scan(dir)
+    }
+
+    /// [`Self::scan`] compiled for AVX: eight lanes an instruction instead of four. The same
+    /// additions and multiplications, rounded the same (AVX brings no fused multiply-add), so
+    /// the same vertex.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn scan_avx(&self, dir: Vector) -> usize {
+        self.scan(dir)
+    }
+
+    /// The scan itself, for a finite direction: what a CPU without AVX runs, and what the
+    /// tests compare beside the AVX build.
+    #[inline(always)]
+    pub(super) fn scan(&self, dir: Vector) -> usize {
         let chunks = || self.xs.iter().zip(&self.ys).zip(&self.zs);
         // glam's `dot`, term for term.
         let dot = |x: Real, y: Real, z: Real| (x * dir.x) + (y * dir.y) + (z * dir.z);
@@ -69,8 +91,12 @@ impl SupportHull {
         }
         let top = lanes.iter().fold(Real::NEG_INFINITY, |m, &d| m.max(d));
         for (chunk, ((x, y), z)) in chunks().enumerate() {
-            if let Some(k) = (0..LANES).find(|&k| dot(x[k], y[k], z[k]) == top) {
-                return chunk * LANES + k;
+            // All eight compared at once, the lowest lane that reaches the top first.
+            let reached = (0..LANES).fold(0u32, |bits, k| {
+                bits | (u32::from(dot(x[k], y[k], z[k]) == top) << k)
+            });
+            if reached != 0 {
+                return chunk * LANES + reached.trailing_zeros() as usize;
             }
         }
         unreachable!("the largest dot product is some vertex's")
