@@ -94,9 +94,8 @@ def spread_cell(values, digits=3):
     "-" for none (a size with no finished map yet)."""
     if not values:
         return "-"
-    if span(values, lambda v: fmt(v, digits)) == fmt(mean(values), digits):
-        return fmt(mean(values), digits)
-    return f"{fmt(mean(values), digits)} ({span(values, lambda v: fmt(v, digits))})"
+    middle, ends = fmt(mean(values), digits), span(values, lambda v: fmt(v, digits))
+    return middle if ends == middle else f"{middle} ({ends})"
 
 
 fmt_p = paper_maps.fmt_p

@@ -151,7 +151,10 @@ mod tests {
         let pace = Pace::since(264, Duration::from_secs(10), 187_200);
         assert_eq!(pace.per_second, 26.4);
         let eta = pace.eta.unwrap();
-        assert!((eta.as_secs_f64() - 187_200.0 / 26.4).abs() < 1e-6, "{eta:?}");
+        assert!(
+            (eta.as_secs_f64() - 187_200.0 / 26.4).abs() < 1e-6,
+            "{eta:?}"
+        );
         assert_eq!(FormattedDuration(eta).to_string(), "01:58:10");
     }
 
