@@ -262,10 +262,11 @@ def saved_evaluations(store, name):
     return paper_maps.read_log(log)[-1][0] if os.path.exists(log) else 0
 
 
-def deciding_cost(part, source, most, store=None):
+def deciding_cost(part, source, most, fewest, store=None):
     """What building maps up to `most` a size would cost at today's offspring price (the cost
     table's): the maps seeded 1 to `most` not yet finished, less what those begun and carried in
-    `store` already have, and the cluster command that builds them where the part has one."""
+    `store` already have; the same for `fewest` (the count if the spread between maps is at the
+    low end of its interval); and the cluster command that builds `most` where the part has one."""
     from map_cost import offspring_price
     per = offspring_price()
     maps = os.path.join(source, "maps")
@@ -274,17 +275,29 @@ def deciding_cost(part, source, most, store=None):
     if len(budgets) != 1:
         sys.exit(f"error: the maps in {maps} have budgets {sorted(budgets)}: one was expected")
     budget = int(budgets.pop())
-    wanted = [f"{size}-seed{seed}" for size in part.sizes for seed in range(1, most + 1)]
-    more = [name for name in wanted if name not in finished]
-    done = {name: saved_evaluations(store, name) if store else 0 for name in more}
-    left = sum(budget - min(n, budget) for n in done.values())
-    begun = sum(n > 0 for n in done.values())
+
+    def still_to_build(count):
+        """The maps seeded 1 to `count` a size not finished, those of them begun, and the
+        evaluations they lack."""
+        wanted = [f"{size}-seed{seed}" for size in part.sizes for seed in range(1, count + 1)]
+        more = [name for name in wanted if name not in finished]
+        done = [saved_evaluations(store, name) if store else 0 for name in more]
+        return len(more), sum(n > 0 for n in done), sum(budget - min(n, budget) for n in done)
+
+    more, begun, left = still_to_build(most)
     hours = left * per / 3600
     carried = f", {begun} of them begun (carried in `reproduction-data/in-progress/`)" if begun else ""
-    out = [f"Finding the paper's difference in every measure above needs {most} maps a size: "
-           f"{len(more)} more maps of {budget:,} evaluations{carried}, {left:,} evaluations "
+    out = [f"Finding the paper's difference in every measure above needs {most:,} maps a size: "
+           f"{more:,} more maps of {budget:,} evaluations{carried}, {left:,} evaluations "
            f"left, {hours:,.0f} core-hours at {per:.3f} core-seconds per evaluation, the cost "
-           f"table's offspring price ({hours / 2 / 24:.1f} days on 2 cores).", ""]
+           f"table's offspring price ({hours / 2 / 24:.1f} days on 2 cores)."]
+    if fewest < most:
+        low_more, _, low_left = still_to_build(fewest)
+        low_hours = low_left * per / 3600
+        out[0] += (f" If the spread between maps is at the low end of its 95 % interval, "
+                   f"{fewest:,} maps a size: {low_more:,} more, {low_left:,} evaluations left, "
+                   f"{low_hours:,.0f} core-hours.")
+    out.append("")
     if part.cluster:
         command = part.cluster.format(sizes=",".join(map(str, part.sizes)), maps=most,
                                       budget=budget)
@@ -387,10 +400,10 @@ def report_text(args):
     lines.append("### Cost\n")
     lines += cost_table(args.part, args.source)
     lines.append("### The scale that would decide the comparisons between sizes\n")
-    deciding, most = tables.deciding_table(exp, presets, small, large)
+    deciding, most, fewest = tables.deciding_table(exp, presets, small, large)
     lines += deciding
     if most:
-        lines += deciding_cost(args.part, args.source, most,
+        lines += deciding_cost(args.part, args.source, most, fewest,
                                IN_PROGRESS if args.part.in_progress else None)
     else:
         lines += ["No spread between maps is known yet (a size with one map has none), so the "

@@ -68,13 +68,21 @@ def sd(values):
 
 def pooled_sd(groups):
     """The standard deviation pooled over the groups that have one (two values or more), each
-    weighted by its values less one: with equal groups, the root of the mean variance; with a
-    group of one value, the others' alone. NaN when no group has two values."""
+    weighted by its values less one, and its degrees of freedom (their sum): with equal groups,
+    the root of the mean variance; with a group of one value, the others' alone. NaN (and 0)
+    when no group has two values."""
     spread = [(len(g) - 1, sd(g)) for g in groups if len(g) >= 2]
     freedom = sum(df for df, _ in spread)
     if not freedom:
-        return float("nan")
-    return math.sqrt(sum(df * s * s for df, s in spread) / freedom)
+        return float("nan"), 0
+    return math.sqrt(sum(df * s * s for df, s in spread) / freedom), freedom
+
+
+def sd_low_end(spread, freedom, level=0.95):
+    """The low end of the two-sided `level` interval of a standard deviation estimated with
+    `freedom` degrees of freedom (from the chi-square distribution): the least spread between
+    maps that the maps seen leave plausible, and so the fewest maps a plan could count on."""
+    return spread * math.sqrt(freedom / tests.chi2_quantile(1 - (1 - level) / 2, freedom))
 
 
 def fmt(value, digits=3, sign=""):
@@ -415,7 +423,8 @@ def beyond(maps, most=1000):
 def deciding_table(exp, presets, small, large):
     """The comparisons between sizes left open, as maps a size needed to decide them (p < 0.05,
     80 % power): for a difference of the paper's relative size, and for the one seen here.
-    Returns the lines and the largest count for the paper's difference (0 if none is known)."""
+    Returns the lines, the largest count for the paper's difference (0 if none is known), and
+    the largest if the spread is at the low end of its 95 % interval."""
     rows = read_quality(exp)
     measures = [("best intact gait", "best speed",
                  {r["map"]: best_speed(r) for r in rows})]
@@ -423,31 +432,36 @@ def deciding_table(exp, presets, small, large):
                  for name, records in presets]
     out = ["| measure, one value a map | maps a size here | sd between maps | difference seen | "
            "the paper's difference | that difference here | maps a size to find it | "
-           "maps a size to find the one seen |", "|---|---|---|---|---|---|---|---|"]
-    most = 0
+           "the same at the low end of the sd's 95 % interval | "
+           "maps a size to find the one seen |", "|---|---|---|---|---|---|---|---|---|"]
+    most = fewest = 0
     for label, paper, values in measures:
         of = [by_size(values, rows, size) for size in (small, large)]
-        spread = pooled_sd(of)
+        spread, freedom = pooled_sd(of)
         seen = mean(of[0]) - mean(of[1])
         paper_here = PAPER_RELATIVE[paper] * mean(of[1])
         # A size with one map (or none that varies) has no spread to plan from.
         known = math.isfinite(spread) and spread > 0
         needed = maps_needed(spread, paper_here) if known else None
-        most = max(most, needed or 0)
+        least = maps_needed(sd_low_end(spread, freedom), paper_here) if known else None
+        most, fewest = max(most, needed or 0), max(fewest, least or 0)
         counts = (str(len(of[0])) if len(of[0]) == len(of[1])
                   else f"{len(of[0])} ({small}), {len(of[1])} ({large})")
         out.append(f"| {label} | {counts} | {fmt(spread)} | {fmt(seen, sign='+')} m/s | "
                    f"{PAPER_RELATIVE[paper] * 100:+.0f} % | {fmt(paper_here, sign='+')} m/s | "
-                   f"{needed or '-'} | {beyond(maps_needed(spread, seen)) if known and seen else '-'} |")
+                   f"{needed or '-'} | {least or '-'} | {beyond(maps_needed(spread, seen)) if known and seen else '-'} |")
     out.append("")
     out.append("(An 80 %-power estimate: the maps a size that a two-sided t-test between the "
                "sizes, one value a map, at p < 0.05 needs to find the difference 4 times in 5, "
                "if the spread between maps is what these few maps show (the sd pooled over the "
                "sizes that have two maps or more, each weighted by its maps less one; from few "
-               "maps the sd, and so the count, is itself uncertain). Differences: the smaller size minus the larger; the paper's relative "
-               "to its 40k maps, applied to our larger maps.)")
+               "maps the sd, and so the count, is itself uncertain: the column before the last is "
+               "the count if the true sd is as small as the low end of its 95 % interval, from the "
+               "chi-square distribution with the pooled degrees of freedom). Differences: the "
+               "smaller size minus the larger; the paper's relative to its 40k maps, applied to "
+               "our larger maps.)")
     out.append("")
-    return out, most
+    return out, most, fewest
 
 
 def adaptation_tables(records, stats, family, rows, small, large, preset):

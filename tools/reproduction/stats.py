@@ -10,6 +10,8 @@
 * `binomial_two_sided(k, n)`: the sign test of k of n misses leaning one way.
 * `paired_t(differences)`: the paired t-test, for two measures of the same cases.
 * `holm(pvalues)`: Holm's correction of a family of tests.
+* `chi2_quantile(p, df)`: a quantile of the chi-square distribution, for the interval of a
+  standard deviation estimated from few maps.
 """
 
 import math
@@ -45,6 +47,35 @@ def _incomplete_beta(a, b, x):
         if abs(1.0 - c * d) < 1e-14:
             break
     return front * (f - 1.0)
+
+
+def _lower_gamma(a, x):
+    """The regularised lower incomplete gamma function P(a, x), by its power series (which
+    converges for every x; the few degrees of freedom here keep it short)."""
+    if x <= 0.0:
+        return 0.0
+    term = total = 1.0 / a
+    n = 0
+    while abs(term) > 1e-16 * abs(total):
+        n += 1
+        term *= x / (a + n)
+        total += term
+    return min(1.0, total * math.exp(a * math.log(x) - x - math.lgamma(a)))
+
+
+def chi2_quantile(p, df):
+    """The x at which the chi-square distribution with `df` degrees of freedom reaches p, by
+    bisection of its distribution function P(df/2, x/2)."""
+    low, high = 0.0, 1.0
+    while _lower_gamma(df / 2, high / 2) < p:
+        high *= 2
+    for _ in range(200):
+        mid = (low + high) / 2
+        if _lower_gamma(df / 2, mid / 2) < p:
+            low = mid
+        else:
+            high = mid
+    return (low + high) / 2
 
 
 def t_two_sided(t, df):

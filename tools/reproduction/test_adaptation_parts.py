@@ -87,9 +87,10 @@ class ClusterCommand(unittest.TestCase):
             maps = os.path.join(source, "maps")
             for name, niches in (("100-seed1", 100), ("200-seed1", 200)):
                 write_map(maps, name, niches, 200000, ["1 1 0 0 0 0 0"])
-            lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["C"], source, 7)
+            lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["C"], source, 7, 7)
         text = "\n".join(lines)
         self.assertIn("12 more maps of 200,000 evaluations", text)
+        self.assertNotIn("low end", text)
         self.assertIn("--sizes 100,200 --repeats 7 --launcher slurm", text)
         self.assertIn("-- --budget 200000 --batch-size 12", text)
         self.assertNotIn("begun", text)
@@ -103,14 +104,18 @@ class ClusterCommand(unittest.TestCase):
             for name, niches, evaluations in (("100-seed2", 100, 150000), ("200-seed3", 200, 10000),
                                               ("100-seed9", 100, 50000), ("200-seed1", 200, 90000)):
                 write_map(store, name, niches, 200000, [f"{evaluations} 1 0 0 0 0 0"])
-            text = "\n".join(adaptation_parts.deciding_cost(adaptation_parts.PARTS["C"], source, 7, store))
+            text = "\n".join(adaptation_parts.deciding_cost(adaptation_parts.PARTS["C"], source, 7, 3, store))
         self.assertIn("12 more maps of 200,000 evaluations, 2 of them begun", text)
         self.assertIn(f"{12 * 200000 - 150000 - 10000:,} evaluations left", text)
+        # At the low end, 3 maps a size: seeds 2 and 3 of both sizes, two of them begun; the
+        # cluster command still builds the count the spread seen gives.
+        self.assertIn(f"3 maps a size: 4 more, {4 * 200000 - 150000 - 10000:,} evaluations left", text)
+        self.assertIn("--repeats 7 --launcher slurm", text)
         self.assertIn("in_progress.py restore-all runs/part-c/maps", text)
         # Part B's maps were built by run.sh, which its own text gives.
         with tempfile.TemporaryDirectory() as source:
             write_map(os.path.join(source, "maps"), "500-seed1", 500, 60000, ["1 1 0 0 0 0 0"])
-            lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["B"], source, 3)
+            lines = adaptation_parts.deciding_cost(adaptation_parts.PARTS["B"], source, 3, 2)
         self.assertNotIn("--launcher slurm", "\n".join(lines))
 
 

@@ -4,6 +4,7 @@ them with `python3 -m unittest discover -s tools/reproduction`)."""
 import csv
 import json
 import math
+import statistics
 import tempfile
 import unittest
 from pathlib import Path
@@ -41,6 +42,14 @@ class Statistics(unittest.TestCase):
     def test_holm_scales_the_smallest_by_the_family_and_keeps_the_order(self):
         self.assertEqual(stats.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06])
         self.assertEqual(stats.holm([0.5, 0.9]), [1.0, 1.0])
+
+    def test_chi2_quantiles_match_their_closed_forms(self):
+        # Two degrees of freedom: the distribution function is 1 - exp(-x/2); one: the square
+        # of a standard normal variable.
+        for p in (0.025, 0.5, 0.975):
+            self.assertAlmostEqual(stats.chi2_quantile(p, 2), -2 * math.log(1 - p), places=9)
+            z = statistics.NormalDist().inv_cdf((1 + p) / 2)
+            self.assertAlmostEqual(stats.chi2_quantile(p, 1), z * z, places=9)
 
     def test_paired_t_by_hand(self):
         # Mean 2.75, sample variance 35/12 over 4 cases.
@@ -110,12 +119,12 @@ class Tables(unittest.TestCase):
         self.dir.cleanup()
 
     def test_the_deciding_scale_uses_one_value_a_map_and_the_pooled_spread(self):
-        lines, most = report.deciding_table(self.exp, self.presets, 100, 200)
+        lines, most, fewest = report.deciding_table(self.exp, self.presets, 100, 200)
         small = [self.best[f"100-seed{s}"] for s in (1, 2, 3)]
         large = [self.best[f"200-seed{s}"] for s in (1, 2, 3)]
         # Equal sizes: the pooled sd is the root of the mean variance.
         spread = math.sqrt((report.sd(small) ** 2 + report.sd(large) ** 2) / 2)
-        self.assertAlmostEqual(report.pooled_sd([small, large]), spread, places=12)
+        self.assertAlmostEqual(report.pooled_sd([small, large])[0], spread, places=12)
         paper = report.PAPER_RELATIVE["best speed"] * report.mean(large)
         needed = report.maps_needed(spread, paper)
         row = next(line for line in lines if line.startswith("| best intact gait |"))
@@ -124,6 +133,11 @@ class Tables(unittest.TestCase):
         self.assertEqual(cells[2], f"{spread:.3f}")
         self.assertEqual(cells[3], f"{report.mean(small) - report.mean(large):+.3f} m/s")
         self.assertEqual(cells[6], str(needed))
+        # Two maps less one a size: 4 degrees of freedom for the low end of the spread.
+        low = report.maps_needed(report.sd_low_end(spread, 4), paper)
+        self.assertEqual(cells[7], str(low))
+        self.assertLess(low, needed)
+        self.assertLessEqual(fewest, most)
         # The adapted speeds here are the best speeds less 0.05: the same spread, so a count of
         # the same order, and the largest of the counts is returned.
         self.assertEqual(most, max(needed, int(lines[3].split("|")[7])))
@@ -134,10 +148,10 @@ class Tables(unittest.TestCase):
             w = csv.DictWriter(f, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(r for r in rows if r["seed"] == "1")
-        lines, most = report.deciding_table(self.exp, self.presets, 100, 200)
-        self.assertEqual(most, 0)
+        lines, most, fewest = report.deciding_table(self.exp, self.presets, 100, 200)
+        self.assertEqual((most, fewest), (0, 0))
         row = next(line for line in lines if line.startswith("| best intact gait |"))
-        self.assertTrue(row.endswith("| - | - |"), row)
+        self.assertTrue(row.endswith("| - | - | - |"), row)
 
     def test_a_size_with_one_map_leaves_the_spread_to_the_other(self):
         rows = report.read_quality(self.exp)
@@ -145,7 +159,7 @@ class Tables(unittest.TestCase):
             w = csv.DictWriter(f, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(r for r in rows if r["seed"] == "1" or r["map"] == "100-seed2")
-        lines, most = report.deciding_table(self.exp, self.presets, 100, 200)
+        lines, most, fewest = report.deciding_table(self.exp, self.presets, 100, 200)
         small = [self.best[f"100-seed{s}"] for s in (1, 2)]
         row = next(line for line in lines if line.startswith("| best intact gait |"))
         cells = [c.strip() for c in row.strip("|").split("|")]
@@ -153,13 +167,25 @@ class Tables(unittest.TestCase):
         self.assertEqual(cells[2], f"{report.sd(small):.3f}")
         paper = report.PAPER_RELATIVE["best speed"] * self.best["200-seed1"]
         self.assertEqual(cells[6], str(report.maps_needed(report.sd(small), paper)))
+        self.assertEqual(cells[7], str(report.maps_needed(report.sd_low_end(report.sd(small), 1), paper)))
         self.assertGreater(most, 0)
+        self.assertGreater(fewest, 0)
 
     def test_pooling_weights_each_size_by_its_maps_less_one(self):
         a, b = [1.0, 2.0, 3.0], [5.0, 7.0]
         expected = math.sqrt((2 * report.sd(a) ** 2 + 1 * report.sd(b) ** 2) / 3)
-        self.assertAlmostEqual(report.pooled_sd([a, b]), expected, places=12)
-        self.assertTrue(math.isnan(report.pooled_sd([[1.0], [2.0]])))
+        self.assertAlmostEqual(report.pooled_sd([a, b])[0], expected, places=12)
+        self.assertEqual(report.pooled_sd([a, b])[1], 3)
+        spread, freedom = report.pooled_sd([[1.0], [2.0]])
+        self.assertTrue(math.isnan(spread))
+        self.assertEqual(freedom, 0)
+
+    def test_the_low_end_of_a_spread_from_two_maps_is_under_half_of_it(self):
+        # One degree of freedom: the 97.5 % point of chi-square is 5.0239 (the normal 98.75 %
+        # point, 2.2414, squared), so the low end is the sd over its root, 0.446 of it; with
+        # six it is 0.644 of it.
+        self.assertAlmostEqual(report.sd_low_end(1.0, 1), 1 / 2.241403, places=5)
+        self.assertAlmostEqual(report.sd_low_end(2.0, 6), 2.0 * math.sqrt(6 / 14.449375), places=5)
 
     def test_per_map_rows_count_the_cases_faster_than_the_tripod(self):
         lines = report.per_map_table(self.exp, self.presets)
