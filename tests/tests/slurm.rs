@@ -187,10 +187,11 @@ fn a_job_killed_before_its_first_checkpoint_is_requeued_and_starts_again() {
     same_map(&run, &reference);
 }
 
-/// Part C of REPRODUCTION.md as cluster jobs: its `gaitmap-experiments maps` command, read from
-/// the report, with its budget cut to 4,980 evaluations (past the 100-niche map's random phase,
-/// which ends at 4,692, into its offspring) and `--launcher slurm`, builds each map as a job of
-/// the batch script, and the maps equal the ones the same command builds here.
+/// Part C of REPRODUCTION.md as cluster jobs: the cluster command the report prints for the
+/// maps that would decide claims 3 and 4, read from the report, cut to one map a size of 4,980
+/// evaluations (past the 100-niche map's random phase, which ends at 4,692, into its offspring)
+/// and three tasks a job, builds each map as a job of the batch script, and the maps equal the
+/// ones the report's local `maps` command builds here at the same budget.
 #[test]
 #[ignore = "needs a running Slurm cluster: deploy/slurm/local-cluster.sh"]
 fn part_c_maps_build_as_slurm_jobs_as_they_build_here() {
@@ -202,30 +203,46 @@ fn part_c_maps_build_as_slurm_jobs_as_they_build_here() {
     let part_c = &report[report
         .find("## Part C")
         .expect("REPRODUCTION.md has a Part C")..];
-    let line = part_c
-        .lines()
-        .find(|l| l.starts_with("$E maps runs/part-c "))
-        .expect("Part C gives its maps command");
-    let words: Vec<String> = line
-        .split_whitespace()
-        .skip(3)
-        .map(|w| {
-            if w == "200000" {
-                "4980".into()
-            } else {
-                w.to_string()
-            }
-        })
-        .collect();
-    assert!(
-        words.iter().any(|w| w == "4980"),
-        "the budget is cut: {line}"
+    // The words after `... maps runs/part-c`, the budget cut, one map a size, and the cluster's
+    // three tasks a job (a master and two workers: its four slots run one job at a time).
+    let cut = |line: &str| -> Vec<String> {
+        let words: Vec<&str> = line.split_whitespace().skip(3).collect();
+        let mut out = Vec::new();
+        for (i, w) in words.iter().enumerate() {
+            out.push(match *w {
+                "200000" => "4980".to_string(),
+                "--job-flag=--ntasks=N" => "--job-flag=--ntasks=3".to_string(),
+                _ if i > 0 && words[i - 1] == "--repeats" => "1".to_string(),
+                _ => w.to_string(),
+            });
+        }
+        out
+    };
+    let find = |start: &str, what: &str| {
+        part_c
+            .lines()
+            .find(|l| l.starts_with(start))
+            .unwrap_or_else(|| panic!("Part C gives {what}"))
+    };
+    let local = cut(find("$E maps runs/part-c ", "its maps command"));
+    let cluster_line = find(
+        "gaitmap-experiments maps runs/part-c ",
+        "its cluster command",
     );
+    let mut on_slurm = cut(cluster_line);
+    assert!(
+        on_slurm.iter().any(|w| w == "4980") && on_slurm.contains(&"--launcher".to_string()),
+        "the cluster command is cut and launches on Slurm: {cluster_line}"
+    );
+    let ntasks = on_slurm
+        .iter()
+        .position(|w| w == "--job-flag=--ntasks=3")
+        .unwrap_or_else(|| panic!("the cluster command names its tasks a job: {cluster_line}"));
+    on_slurm.insert(ntasks + 1, format!("--job-flag=--chdir={}", dir.display()));
     let experiments = binary("gaitmap-experiments");
     let bin = binary("gaitmap-master").parent().unwrap().to_path_buf();
-    let build = |exp: &Path, launcher: &[&str]| {
+    let build = |exp: &Path, words: &[String]| {
         let mut args: Vec<String> = vec!["maps".into(), exp.display().to_string()];
-        args.extend(launcher.iter().map(|s| s.to_string()));
         args.extend(words.iter().cloned());
         // From the checkout, where the launcher finds deploy/slurm/gaitmap.sbatch.
         let out = Command::new(&experiments)
@@ -242,14 +259,9 @@ fn part_c_maps_build_as_slurm_jobs_as_they_build_here() {
         String::from_utf8_lossy(&out.stdout).into_owned()
     };
     let here = dir.join("here");
-    build(&here, &[]);
+    build(&here, &local);
     let cluster = dir.join("cluster");
-    // Three tasks a job (a master and two workers): the cluster's four slots run one at a time.
-    let chdir = format!("--job-flag=--chdir={}", dir.display());
-    let submitted = build(
-        &cluster,
-        &["--launcher", "slurm", "--job-flag=--ntasks=3", &chdir],
-    );
+    let submitted = build(&cluster, &on_slurm);
     let maps = ["100-seed1", "200-seed1"];
     wait_for("both jobs to finish", Duration::from_secs(600), || {
         maps.iter()
